@@ -32,7 +32,7 @@ def main():
     rec = sd.load_records(os.path.join(d, "features.bin"))
     base = np.nonzero(np.asarray(rec["aug"]) == 0)[0]
     rec0 = rec[base]
-    labels = teacher_labels(rows, rec0, sd.hand_labels(a.data))
+    labels, _ = teacher_labels(rows, rec0, sd.hand_labels(a.data))
     patches = np.fromfile(os.path.join(d, "patches.bin"), dtype=np.uint8)
     rng = np.random.default_rng(a.seed)
     for name, region, values in CHECKS:

@@ -92,6 +92,57 @@ def timeline(path, clip, rows, labels):
     img.save(path)
 
 
+def read_keyed(path):
+    with open(path) as f:
+        return {r["key"]: r for r in csv.DictReader(f)}
+
+
+def compare(a, labels, clip_pred):
+    """mien (C3) and the MediaPipe rules on the same hand-labelled items:
+    the clip frames, and the images of held-out people."""
+    base = read_keyed(a.baseline)
+    held = read_keyed(a.heldout_predictions or os.path.join(a.build, "heldout_predictions.csv"))
+    truth = {}
+    for l in labels:
+        truth[f"{l['clip']}:{l['frame']}"] = {c: l[c] for c in sd.LABEL_COLUMNS}
+    for name, codes in sd.hand_labels(a.data).items():
+        if name in held:
+            truth[name] = codes
+    mien = dict(held, **clip_pred)
+    cols = [("ecl", "eye closed (image left)", [0, 1]), ("ecr", "eye closed (image right)", [0, 1]),
+            ("mo", "mouth open", [0, 1]), ("emo", "mouth emotion", [-1, 0, 1]),
+            ("shp", "mouth shape", [-1, 0, 1]), ("fr", "brow frown", [0, 1]),
+            ("asym", "asymmetry", [-1, 0, 1])]
+    out = ["\n## Side by side: mien (C3) and MediaPipe face mesh with geometric rules\n",
+           "Same items, both found the face; hand labels of the clip frames and of held-out people's images. "
+           "Balanced accuracy; in brackets the recall of the rare classes (-1 and 1, or 1).\n",
+           "| state | set | items (per class) | mien | MediaPipe rules |", "|---|---|---|---|---|"]
+    for col, title, classes in cols:
+        for set_name, is_clip in (("clips", True), ("images", False)):
+            t, pm, pb = [], [], []
+            for key, codes in truth.items():
+                if (":" in key) != is_clip:
+                    continue
+                v = codes.get(col, "?")
+                m, b = mien.get(key, {}).get(col, "?"), base.get(key, {})
+                if v in ("?", "") or m in ("?", "") or b.get("found") != "1" or b.get(col, "?") in ("?", ""):
+                    continue
+                t.append(int(v))
+                pm.append(int(m))
+                pb.append(int(b[col]))
+            if not t:
+                continue
+            t, pm, pb = map(np.array, (t, pm, pb))
+
+            def cell(p):
+                rec = {c: np.mean(p[t == c] == c) for c in classes if np.any(t == c)}
+                rare = " ".join(f"{c:+d}: {100 * rec[c]:.0f} %" for c in classes if c != 0 and c in rec)
+                return f"{100 * np.mean(list(rec.values())):.1f} % ({rare})"
+            counts = [int(np.sum(t == c)) for c in classes]
+            out.append(f"| {title} | {set_name} | {len(t)} {counts} | {cell(pm)} | {cell(pb)} |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", default="../shared/data")
@@ -100,6 +151,10 @@ def main():
     ap.add_argument("--model", default="config/states/state_model.bin")
     ap.add_argument("--manifest", default=None)
     ap.add_argument("--reuse", action="store_true", help="use existing video runs in BUILD/videos")
+    ap.add_argument("--baseline", help="per-item predictions of tools/states/mediapipe_baseline.py "
+                    "(report --predictions), compared item by item")
+    ap.add_argument("--heldout-predictions", help="train.py's BUILD/heldout_predictions.csv "
+                    "(default: in --build)")
     a = ap.parse_args()
     out = []
     manifest = a.manifest or os.path.join(os.path.dirname(a.model), "manifest.json")
@@ -112,11 +167,20 @@ def main():
             t = c["held_out"]
             out.append(f"| {name} | {t['samples']} {t['per_class']} | {100 * t['accuracy']:.2f} % | "
                        f"{100 * t['balanced_accuracy']:.2f} % | {t['confusion']} |")
+        out.append("\n## Held-out images, hand labels only (person-level split; checked by eye)\n")
+        out.append("| classifier | samples (per class) | accuracy | balanced | confusion (rows true) |")
+        out.append("|---|---|---|---|---|")
+        for name, c in m["classifiers"].items():
+            t = c.get("held_out_hand")
+            if t and t["samples"]:
+                out.append(f"| {name} | {t['samples']} {t['per_class']} | {100 * t['accuracy']:.2f} % | "
+                           f"{100 * t['balanced_accuracy']:.2f} % | {t['confusion']} |")
     labels = sd.video_labels(a.data)
     clips = sorted({l["clip"] for l in labels})
     per = {v: {s: [[], []] for s in STATES} for v in ("c1", "c2", "c3")}
     total_flips = {"c1": 0, "c2": 0, "c3": 0}
     frames_total, hits, misses = 0, 0, 0
+    clip_pred = {}
     out.append("\n## Talking-head clips (hand labels every 7th frame; people not in the training data)\n")
     out.append("| clip | frames | face | flips/min C1 | C2 | C3 | template hit rate |")
     out.append("|---|---|---|---|---|---|---|")
@@ -145,6 +209,12 @@ def main():
         mine = [l for l in labels if l["clip"] == clip]
         timeline(os.path.join(a.build, f"timeline_{stem}.png"), stem, rows, mine)
         by_frame = {int(r["frame"]): r for r in rows}
+        for l in mine:
+            r = by_frame.get(l["frame"])
+            if r is not None and r["face"] == "1":
+                clip_pred[f"{clip}:{l['frame']}"] = {
+                    "ecl": r["c3_er"], "ecr": r["c3_el"], "mo": str(1 - int(r["c3_clo"])),
+                    "emo": r["c3_emo"], "shp": r["c3_shp"], "fr": r["c3_fr"], "asym": r["c3_asym"]}
         for l in mine:
             r = by_frame.get(l["frame"])
             if r is None or r["face"] != "1":
@@ -176,6 +246,8 @@ def main():
         cm = [[int(np.sum((t == i) & (p == j))) for j in classes] for i in classes]
         counts = [int(np.sum(t == c)) for c in classes]
         out.append(f"| {NAMES[s]} | {len(t)} {counts} | {cells[0]} | {cells[1]} | {cells[2]} | {cm} |")
+    if a.baseline:
+        out += compare(a, labels, clip_pred)
     text = "\n".join(out) + "\n"
     open(os.path.join(a.build, "report.md"), "w").write(text)
     print(text)

@@ -42,14 +42,41 @@ def image_list(data):
     return rows
 
 
-def hand_labels(data):
-    """labels/expressions.csv: file -> dict of codes (strings, '?' = unclear)."""
-    out = {}
-    path = os.path.join(data, "labels", "expressions.csv")
+LABEL_COLUMNS = ["ecl", "ecr", "mo", "emo", "shp", "fr", "asym"]
+LABELS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "labels")
+
+
+def _read_csv(path):
     with open(path) as f:
-        lines = [l for l in f if not l.startswith("#")]
-    for r in csv.DictReader(lines):
-        out[r["file"]] = r
+        return list(csv.DictReader(l for l in f if not l.startswith("#")))
+
+
+def rel_name(path):
+    """An image's name in the label files: its path below faces/."""
+    return path.rsplit(os.sep + "faces" + os.sep, 1)[1]
+
+
+def hand_labels(data, labels_dir=LABELS_DIR):
+    """Hand labels of the shared images: path relative to faces/ -> dict of
+    codes (strings; '?' = unclear). From ../shared/data/labels/expressions.csv
+    and the project's own tools/states/labels/*.csv (label_sheets.py). Where
+    two files disagree on a code, it becomes '?'."""
+    out = {}
+
+    def add(name, row):
+        d = out.setdefault(name, {})
+        for c in LABEL_COLUMNS:
+            v = (row.get(c) or "").strip()
+            if v == "":
+                continue
+            d[c] = v if d.get(c, v) == v else "?"
+    for r in _read_csv(os.path.join(data, "labels", "expressions.csv")):
+        add("expressions/" + r["file"], r)
+    if os.path.isdir(labels_dir):
+        for name in sorted(os.listdir(labels_dir)):
+            if name.endswith(".csv"):
+                for r in _read_csv(os.path.join(labels_dir, name)):
+                    add(r["file"], r)
     return out
 
 

@@ -64,7 +64,6 @@ def teacher_labels(rows, rec, hand):
     mirrored = np.asarray(rec["mirrored"]).astype(bool)
     ds = np.array([rows[i][2] for i in items])
     src = np.array([rows[i][4] for i in items])
-    files = [os.path.basename(rows[i][0]) for i in items]
     nan = np.full(n, np.nan)
     L = {}
 
@@ -133,36 +132,33 @@ def teacher_labels(rows, rec, hand):
     asym[ahead & (tilt < -0.06)] = -1
     L["asymmetry"] = asym
 
-    # Hand labels win over the teacher (codes in the image's terms: swap and
-    # negate for the unmirrored person's sides).
-    for r, f in enumerate(files):
+    # Hand labels (tools/states/labels/, ../shared/data/labels/) win over the
+    # teacher. Codes are in the image's terms: ecl is the image's left eye =
+    # the person's right; mirrored records swap the eyes and negate the
+    # asymmetry. A '?' (unclear by eye) leaves the teacher's label: trained
+    # both ways, keeping it scored better on the held-out hand labels (more
+    # samples outweigh the noise the hand labels did not remove).
+    rel = [sd.rel_name(rows[i][0]) for i in items]
+    looked = {k: np.zeros(n, dtype=bool) for k in L}
+    for r, f in enumerate(rel):
         h = hand.get(f)
-        if h is None or ds[r] != "expressions":
+        if h is None:
             continue
         m = mirrored[r]
-        def code(key):
-            v = h[key]
-            return None if v == "?" else int(v)
-        if code("emo") is not None:
-            L["mouth_emotion"][r] = code("emo")
-        if code("fr") is not None:
-            L["brow_frown"][r] = code("fr")
-        if code("mo") is not None:
-            L["mouth_closed"][r] = 1 - code("mo")
-        if code("shp") is not None:
-            L["mouth_shape"][r] = code("shp")
-        # ecl is the image's left = the person's right eye.
-        right, left = code("ecl"), code("ecr")
-        if m:
-            right, left = left, right
-        if right is not None:
-            L["eye_right"][r] = right
-        if left is not None:
-            L["eye_left"][r] = left
-        a = code("asym")
-        if a is not None:
-            L["asymmetry"][r] = -a if m else a
-    return L
+
+        def put(key, col, fn=lambda v: v):
+            if h.get(col, "?") == "?":
+                return
+            looked[key][r] = True
+            L[key][r] = fn(int(h[col]))
+        put("mouth_emotion", "emo")
+        put("brow_frown", "fr")
+        put("mouth_closed", "mo", lambda v: 1 - v)
+        put("mouth_shape", "shp")
+        put("eye_right", "ecr" if m else "ecl")
+        put("eye_left", "ecl" if m else "ecr")
+        put("asymmetry", "asym", lambda v: -v if m else v)
+    return L, looked
 
 
 # ---- features ---------------------------------------------------------------
@@ -322,12 +318,13 @@ def main():
     log(f"      {len(rec)} records, {len(set(person[test]))} held-out people, {time.time() - t0:.0f} s")
 
     log("[2/5] labels (dataset labels, hand labels, geometric teacher)")
-    labels = teacher_labels(rows, rec, sd.hand_labels(a.data))
+    hand = sd.hand_labels(a.data)
+    labels, looked = teacher_labels(rows, rec, hand)
 
     models, manifest = {}, dict(data=a.data, images=len(rows), records=int(len(rec)), augment=a.augment,
                                split="person-level: crc32(person) % 5 == 0 held out; smiles set train only",
                                solver=f"LinearSVC (liblinear) C={a.C}, class_weight=balanced",
-                               classifiers={})
+                               hand_labelled_images=len(hand), classifiers={})
     for cid, name, region, classes in CLASSIFIERS:
         t1 = time.time()
         x, y, idx = samples(rec, labels, name, region, ~test)
@@ -361,19 +358,42 @@ def main():
     sc = core_scores(a.features_tool, test_feat, model_path, os.path.join(a.build, "test_scores.csv"))
     sub = rec[test_idx]
     sub_labels = {k: v[test_idx] for k, v in labels.items()}
+    sub_looked = {k: v[test_idx] for k, v in looked.items()}
     valid = np.asarray(sub["valid"])
+    # Per held-out image: mien's state per label column (image terms), for
+    # side-by-side comparisons (tools/states/mediapipe_baseline.py).
+    names = [sd.rel_name(rows[i][0]) for i in np.asarray(sub["item"])]
+    pred_cols = {}
     for cid, name, region, classes in CLASSIFIERS:
-        ys, ps = [], []
+        ys, ps, hy, hp = [], [], [], []
         parts = [("eye_right", False), ("eye_left", True)] if name == "eye_closed" else [(region, False)]
         for reg, left in parts:
-            lab = sub_labels[reg if name == "eye_closed" else name]
+            key = reg if name == "eye_closed" else name
+            lab = sub_labels[key]
             ok = ~np.isnan(lab) & ((valid & sd.REGION_BIT[reg]) > 0)
+            pred = predict_from_scores(sc, name, classes, left)
             ys.append(lab[ok].astype(int))
-            ps.append(predict_from_scores(sc, name, classes, left)[ok])
+            ps.append(pred[ok])
+            hand_ok = ok & sub_looked[key]
+            hy.append(lab[hand_ok].astype(int))
+            hp.append(pred[hand_ok])
+            col = {"eye_right": "ecl", "eye_left": "ecr", "mouth_emotion": "emo", "brow_frown": "fr",
+                   "mouth_shape": "shp", "mouth_closed": "mo", "asymmetry": "asym"}[key]
+            shown = np.where((valid & sd.REGION_BIT[reg]) > 0, pred, 99)
+            pred_cols[col] = ["?" if v == 99 else str(1 - v if col == "mo" else v) for v in shown]
         t = table(np.concatenate(ys), np.concatenate(ps), classes)
+        th = table(np.concatenate(hy), np.concatenate(hp), classes)
         manifest["classifiers"][name]["held_out"] = t
+        manifest["classifiers"][name]["held_out_hand"] = th
         log(f"      {name}: {t['samples']} samples {t['per_class']}, accuracy {t['accuracy']:.4f}, "
             f"balanced {t['balanced_accuracy']:.4f}, confusion {t['confusion']}")
+        log(f"        hand-labelled only: {th['samples']} samples {th['per_class']}, accuracy "
+            f"{th['accuracy']:.4f}, balanced {th['balanced_accuracy']:.4f}, confusion {th['confusion']}")
+    with open(os.path.join(a.build, "heldout_predictions.csv"), "w") as f:
+        cols = sd.LABEL_COLUMNS
+        f.write("key," + ",".join(cols) + "\n")
+        for k, nm in enumerate(names):
+            f.write(nm + "," + ",".join(pred_cols[c][k] for c in cols) + "\n")
     manifest["model_bytes"] = size
     manifest["model_crc32"] = f"{zlib.crc32(open(model_path, 'rb').read()) & 0xFFFFFFFF:08x}"
     with open(os.path.join(a.out, "manifest.json"), "w") as f:

@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""Hand labelling of face-state candidates: numbered contact sheets of large
+crops from the original images, and the CSV files the labels go into.
+
+    label_sheets.py make --task mouth --data ../shared/data --build build/states --out build/states/sheets
+    label_sheets.py show --task mouth --labels tools/states/labels/mouth.csv --out build/states/check
+
+`make` picks the candidates of a task (the rare classes the datasets' own
+labels do not give, plus look-alikes of the common class so that the labels
+teach the difference), crops the region around the landmarks that
+mien-states-features found (build/states/images/landmarks.csv), and writes
+SHEET.png with numbered tiles and SHEET.txt with one line per tile (number,
+file). A labeller looks at each sheet and writes one CSV line per tile into
+tools/states/labels/<task>.csv in the codes of ../shared/data/labels/videos.csv:
+
+    task   columns   codes
+    mouth  emo shp   emo -1 corners down / 0 / 1 smile; shp -1 pouty / 0 / 1 stretched
+    brows  fr        1 brows drawn together and down (frown) / 0
+    eyes   ecl ecr   1 closed / 0 open, image-left eye then image-right eye
+    face   asym      -1 image-left side raised or closed / 0 / 1 image-right side
+
+"?" is "not clear"; the training leaves those out. `show` draws a sheet of
+labelled tiles with their labels, for checking a sample by eye."""
+import argparse
+import csv
+import os
+import sys
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import states_data as sd  # noqa: E402
+
+G = {n: i for i, n in enumerate(sd.GEO)}
+TASKS = {  # columns, tile size (w, h), crop size in interocular units (w, h)
+    "mouth": (["emo", "shp"], (150, 100), (1.5, 1.0)),
+    "brows": (["fr"], (180, 90), (2.2, 1.1)),
+    "eyes": (["ecl", "ecr"], (200, 70), (2.4, 0.84)),
+    "face": (["asym"], (130, 150), (2.4, 2.77)),
+}
+RARE = ["sadness", "anger", "disgust", "contempt", "fear"]
+
+
+def load_landmarks(build):
+    out = {}
+    with open(os.path.join(build, "images", "landmarks.csv")) as f:
+        for line in f:
+            v = line.strip().split(",")
+            if v[1] != "1":
+                continue
+            out[int(v[0])] = (float(v[2]), np.array(v[3:], dtype=np.float64).reshape(68, 2))
+    return out
+
+
+def load_image(path, scale):
+    """The image as mien-states-features saw it: upscaled when small, then its
+    border repeated by a fifth of the width on every side."""
+    img = Image.open(path).convert("L")
+    if scale != 1.0:
+        img = img.resize((round(img.width * scale), round(img.height * scale)), Image.BICUBIC)
+    a = np.asarray(img)
+    pad = a.shape[1] // 5
+    return np.pad(a, pad, mode="edge")
+
+
+def crop(task, grey, lm):
+    _, (tw, th), (cw, ch) = TASKS[task]
+    er, el = lm[36:42].mean(0), lm[42:48].mean(0)
+    d = np.linalg.norm(el - er)
+    ax = (el - er) / max(d, 1e-6)
+    ay = np.array([-ax[1], ax[0]])
+    centre = {"mouth": lm[48:68].mean(0), "brows": lm[17:27].mean(0) * 0.6 + (er + el) / 2 * 0.4,
+              "eyes": (er + el) / 2, "face": (er + el) / 2 + ay * 0.75 * d}[task]
+    # Affine map from tile pixels to image pixels, aligned on the eye line.
+    sx, sy = cw * d / tw, ch * d / th
+    o = centre - ax * sx * tw / 2 - ay * sy * th / 2
+    coeffs = (ax[0] * sx, ay[0] * sy, o[0], ax[1] * sx, ay[1] * sy, o[1])
+    return Image.fromarray(grey).transform((tw, th), Image.AFFINE, coeffs, Image.BILINEAR)
+
+
+def candidates(task, data, build):
+    """(item, file) of the task's candidates, in a stable shuffled order."""
+    rows = sd.image_list(data)
+    rec = sd.load_records(os.path.join(build, "images", "features.bin"))
+    rec0 = rec[np.asarray(rec["aug"]) == 0]
+    items = np.asarray(rec0["item"])
+    geo = np.asarray(rec0["geo"], dtype=np.float64) / 256
+    ds = np.array([rows[i][2] for i in items])
+    src = np.array([rows[i][4] for i in items])
+    pick = np.zeros(len(items), dtype=bool)
+
+    def top(measure, n, mask, largest):
+        idx = np.nonzero(mask)[0]
+        order = np.argsort(measure[idx])
+        if largest:
+            order = order[::-1]
+        pick[idx[order[:n]]] = True
+
+    rare = (ds == "expressions") & np.isin(src, RARE)
+    calm = ((ds == "expressions") & (src == "neutral")) | ((ds == "smiles") & (src == "nosmile"))
+    yale = ds == "yale"
+    if task == "mouth":
+        pick |= rare | (yale & np.isin(src, ["sad", "happy", "surprised", "wink"]))
+        top(geo[:, G["corner_drop"]], 150, calm, True)       # neutral mouths that look down
+        top(geo[:, G["mouth_width"]], 80, calm, False)       # narrow: pouts?
+    elif task == "brows":
+        pick |= rare | (yale & np.isin(src, ["sad", "surprised", "sleepy"]))
+        top(-geo[:, G["brow_gap"]], 150, calm, True)         # narrow inner-brow gap
+    elif task == "eyes":
+        ear = np.minimum(geo[:, G["ear_r"]], geo[:, G["ear_l"]])
+        pick |= yale & np.isin(src, ["sleepy", "wink"])
+        top(ear, 700, ~yale, False)                          # the lowest eye aspect ratios
+    elif task == "face":
+        pick |= ((ds == "expressions") & (src == "contempt")) | (yale & (src == "wink"))
+        ahead = np.abs(geo[:, G["mouth_offset"]]) < 0.06
+        top(np.abs(geo[:, G["corner_tilt"]]), 250, ahead & ~yale, True)
+        top(np.abs(geo[:, G["ear_diff"]]), 100, ahead & ~yale, True)
+    sel = items[pick]
+    rng = np.random.default_rng(11)
+    sel = sel[rng.permutation(len(sel))]
+    return [(int(i), os.path.relpath(rows[i][0], os.path.join(data, "faces"))) for i in sel], rows
+
+
+def sheet(task, tiles, cols):
+    _, (tw, th), _ = TASKS[task]
+    rows = (len(tiles) + cols - 1) // cols
+    img = Image.new("L", (cols * (tw + 6), rows * (th + 16)), 255)
+    draw = ImageDraw.Draw(img)
+    for k, (tile, text) in enumerate(tiles):
+        x, y = (k % cols) * (tw + 6), (k // cols) * (th + 16)
+        img.paste(tile, (x, y))
+        draw.text((x + 2, y + th + 2), text, fill=0)
+    return img
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("cmd", choices=["make", "show"])
+    ap.add_argument("--task", required=True, choices=sorted(TASKS))
+    ap.add_argument("--data", default="../shared/data")
+    ap.add_argument("--build", default="build/states")
+    ap.add_argument("--out", default="build/states/sheets")
+    ap.add_argument("--labels", help="show: the labels CSV")
+    ap.add_argument("--per-sheet", type=int, default=30)
+    ap.add_argument("--sample", type=int, default=60, help="show: tiles drawn at random")
+    a = ap.parse_args()
+    lms = load_landmarks(a.build)
+    os.makedirs(a.out, exist_ok=True)
+    cols = 6 if a.task != "face" else 8
+    if a.cmd == "make":
+        cands, rows = candidates(a.task, a.data, a.build)
+        n_sheets = (len(cands) + a.per_sheet - 1) // a.per_sheet
+        for s in range(n_sheets):
+            part = cands[s * a.per_sheet:(s + 1) * a.per_sheet]
+            tiles = []
+            for k, (item, _) in enumerate(part):
+                scale, lm = lms[item]
+                tiles.append((crop(a.task, load_image(rows[item][0], scale), lm), str(k)))
+            base = os.path.join(a.out, f"{a.task}_{s:02d}")
+            sheet(a.task, tiles, cols).save(base + ".png")
+            with open(base + ".txt", "w") as f:
+                for k, (_, name) in enumerate(part):
+                    f.write(f"{k},{name}\n")
+        print(f"{len(cands)} candidates on {n_sheets} sheets in {a.out}/{a.task}_NN.png")
+    else:
+        rows = sd.image_list(a.data)
+        by_name = {os.path.relpath(r[0], os.path.join(a.data, "faces")): i for i, r in enumerate(rows)}
+        with open(a.labels) as f:
+            lab = list(csv.DictReader(l for l in f if not l.startswith("#")))
+        rng = np.random.default_rng(5)
+        lab = [lab[i] for i in rng.permutation(len(lab))[:a.sample]]
+        tiles = []
+        for r in lab:
+            item = by_name[r["file"]]
+            scale, lm = lms[item]
+            text = " ".join(r.get(c, "") for c in TASKS[a.task][0])
+            tiles.append((crop(a.task, load_image(rows[item][0], scale), lm), text))
+        out = os.path.join(a.out, f"check_{a.task}.png")
+        sheet(a.task, tiles, cols).save(out)
+        print(out)
+
+
+if __name__ == "__main__":
+    main()

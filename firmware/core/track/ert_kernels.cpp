@@ -83,22 +83,6 @@ Similarity similarityBetween(std::span<const int32_t> from, std::span<const int3
           TformQ::fromRaw(divRoundSat32(s.cross, s.fromNorm, TformQ::kFractionBits))};
 }
 
-PixelPos featurePosition(UnitPoint anchor, Similarity t, UnitPoint delta, const PixelBox& box) {
-  constexpr int kT = TformQ::kFractionBits;
-  const int64_t a = t.a.raw(), b = t.b.raw(), dx = delta.x.raw(), dy = delta.y.raw();
-  // |a|, |b| < 2^31 and |d| <= 2^28 (loader bound): each product < 2^59.
-  const int64_t ux = anchor.x.raw() + roundShift(a * dx - b * dy, kT);
-  const int64_t uy = anchor.y.raw() + roundShift(b * dx + a * dy, kT);
-  // |u| < 2^33, box side < 2^32: clamp the side so the product stays < 2^63.
-  const int64_t w = std::clamp<int64_t>(int64_t(box.right) - box.left, -(1 << 28), 1 << 28);
-  const int64_t h = std::clamp<int64_t>(int64_t(box.bottom) - box.top, -(1 << 28), 1 << 28);
-  constexpr int64_t kHalf = int64_t{1} << (kUnitFractionBits - 1);
-  // floor(x + 0.5): arithmetic right shift floors negative values too.
-  const int64_t px = int64_t(box.left) + ((ux * w + kHalf) >> kUnitFractionBits);
-  const int64_t py = int64_t(box.top) + ((uy * h + kHalf) >> kUnitFractionBits);
-  return {clamp32(px), clamp32(py)};
-}
-
 PixelPoint unitToPixel(UnitPoint u, const PixelBox& box) {
   constexpr int kDrop = kUnitFractionBits - fixed::Q15_16::kFractionBits;
   const int64_t w = std::clamp<int64_t>(int64_t(box.right) - box.left, -(1 << 28), 1 << 28);

@@ -5,7 +5,9 @@
 // Shapes are raw UnitQ values (int32, 24 fraction bits), x then y per point:
 // the leaf sums run over a million of them per frame and must vectorise.
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "fixed/q.h"
@@ -63,11 +65,46 @@ ShapeSums centredSums(std::span<const int32_t> fromRaw, std::span<const int32_t>
 // points equal) gives the identity.
 Similarity similarityBetween(std::span<const int32_t> fromRaw, std::span<const int32_t> toRaw);
 
+// round(v * 2^-shift), ties away from zero (fixed::detail::roundShift), for
+// 0 < shift < 63 and |v| < 2^62, without a branch: floor((v + half - [v < 0])
+// * 2^-shift), because -floor((|v| + half) / 2^s) == floor((v + half - 1) / 2^s).
+inline int64_t roundShiftSmall(int64_t v, int shift) {
+  return (v + (int64_t{1} << (shift - 1)) - int64_t(v < 0)) >> shift;
+}
+
 // Where a feature pixel lands: anchor + T * delta in the unit box, mapped to
 // pixels and rounded as dlib rounds (floor(x + 0.5)). UnitQ and Q3.28 in;
 // int64 accumulator (F52 products rounded to F24, times the box size in px);
-// integer pixels out, clamped to the int32 range (nothing else saturates).
-PixelPos featurePosition(UnitPoint anchor, Similarity t, UnitPoint delta, const PixelBox& box);
+// int64 pixels out, |p| < 2^38 (nothing saturates). Inline: the predictor
+// calls it for every feature pixel of every level.
+struct WidePixelPos {
+  int64_t x = 0, y = 0;
+};
+inline WidePixelPos featurePositionWide(UnitPoint anchor, Similarity t, UnitPoint delta,
+                                        const PixelBox& box) {
+  constexpr int kT = TformQ::kFractionBits;
+  constexpr int64_t kSide = int64_t{1} << 28;
+  const int64_t a = t.a.raw(), b = t.b.raw(), dx = delta.x.raw(), dy = delta.y.raw();
+  // |a|, |b| < 2^31 and |d| <= 2^28 (loader bound): each product < 2^59.
+  const int64_t ux = anchor.x.raw() + roundShiftSmall(a * dx - b * dy, kT);
+  const int64_t uy = anchor.y.raw() + roundShiftSmall(b * dx + a * dy, kT);
+  // |u| < 2^33, box side < 2^32: clamp the side so the product stays < 2^63.
+  const int64_t w = std::clamp<int64_t>(int64_t(box.right) - box.left, -kSide, kSide);
+  const int64_t h = std::clamp<int64_t>(int64_t(box.bottom) - box.top, -kSide, kSide);
+  constexpr int64_t kHalf = int64_t{1} << (kUnitFractionBits - 1);
+  // floor(x + 0.5): arithmetic right shift floors negative values too.
+  return {int64_t(box.left) + ((ux * w + kHalf) >> kUnitFractionBits),
+          int64_t(box.top) + ((uy * h + kHalf) >> kUnitFractionBits)};
+}
+
+// The same position clamped to the int32 range.
+inline PixelPos featurePosition(UnitPoint anchor, Similarity t, UnitPoint delta,
+                                const PixelBox& box) {
+  constexpr int64_t kMin = std::numeric_limits<int32_t>::min();
+  constexpr int64_t kMax = std::numeric_limits<int32_t>::max();
+  const WidePixelPos p = featurePositionWide(anchor, t, delta, box);
+  return {int32_t(std::clamp(p.x, kMin, kMax)), int32_t(std::clamp(p.y, kMin, kMax))};
+}
 
 // The grey value at p, or 0 outside the frame (dlib's rule).
 inline uint8_t pixelOrZero(const GreyView& g, PixelPos p) {
@@ -76,15 +113,35 @@ inline uint8_t pixelOrZero(const GreyView& g, PixelPos p) {
 }
 
 // Walks one full tree of (2^depth - 1) splits over the feature pixels and
-// returns the leaf index. uint8 pixels, int differences; exact.
+// returns the leaf index. uint8 pixels, int differences; exact. The step is
+// branch-free: the decisions are data-dependent coin flips that a branch
+// predictor would miss half the time.
 inline int treeLeaf(const SplitFeature* splits, int depth, const uint8_t* pixels) {
   const int count = (1 << depth) - 1;
   int i = 0;
   while (i < count) {
     const SplitFeature& s = splits[i];
-    i = (int(pixels[s.idx1]) - int(pixels[s.idx2]) > s.thresh) ? 2 * i + 1 : 2 * i + 2;
+    // Left child 2i+1 when the difference exceeds thresh, else right 2i+2.
+    i = 2 * i + 1 + int(int(pixels[s.idx1]) - int(pixels[s.idx2]) <= s.thresh);
   }
   return i - count;
+}
+
+// treeLeaf for kTrees trees stored one after the other (tree k's splits at
+// splits + k * (2^depth - 1)), leaf indices into leaves[0 .. kTrees-1]. The
+// walks are independent; stepping them side by side lets the CPU overlap
+// their loads instead of waiting on one walk's chain. Exact, as treeLeaf.
+template <int kTrees>
+inline void treeLeaves(const SplitFeature* splits, int depth, const uint8_t* pixels, int* leaves) {
+  const int count = (1 << depth) - 1;
+  int node[kTrees] = {};
+  for (int step = 0; step < depth; ++step) {
+    for (int k = 0; k < kTrees; ++k) {
+      const SplitFeature& s = splits[k * count + node[k]];
+      node[k] = 2 * node[k] + 1 + int(int(pixels[s.idx1]) - int(pixels[s.idx2]) <= s.thresh);
+    }
+  }
+  for (int k = 0; k < kTrees; ++k) leaves[k] = node[k] - count;
 }
 
 // shape += leaf * 2^-shift. Raw UnitQ (int32, F24) shape, int16 leaf raw

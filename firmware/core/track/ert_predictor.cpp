@@ -7,7 +7,11 @@ namespace mien::track {
 
 namespace {
 
+// Leaves are prefetched this many trees ahead of the one being added: more
+// is no faster, fewer leaves the loads waiting (measured on the bench).
 constexpr int kPrefetchTrees = 4;
+// What a feature pixel outside the frame reads (dlib's rule: 0).
+constexpr uint8_t kOutside = 0;
 
 // A hint only: without the builtin the loads simply are not prefetched.
 inline void prefetch(const int16_t* p, int count) {
@@ -26,10 +30,49 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
     : model_(std::move(model)),
       mean_(model_.meanShape.size()),
       shape_(model_.meanShape.size()),
+      pixelAt_(size_t(model_.featuresPerLevel)),
       pixels_(size_t(model_.featuresPerLevel)),
+      leafIndex_(size_t(model_.treesPerLevel)),
       leaves_(size_t(model_.treesPerLevel)),
       shifts_(size_t(model_.treesPerLevel)) {
   for (size_t i = 0; i < mean_.size(); ++i) mean_[i] = model_.meanShape[i].raw();
+}
+
+void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int level,
+                                Similarity t) {
+  const LandmarkModel& m = model_;
+  // pixelOrZero's rule; the unsigned compares below need width, height > 0.
+  const bool empty = frame.empty();
+  const auto width = uint64_t(frame.width), height = uint64_t(frame.height);
+  const size_t base = size_t(level) * m.featuresPerLevel;
+  const uint8_t* anchors = &m.anchors[base];
+  const UnitQ* deltas = &m.deltas[2 * base];
+  // All positions first, then all loads: a tight loop of independent loads
+  // keeps many cache misses on the frame in flight at once.
+  for (int i = 0; i < m.featuresPerLevel; ++i) {
+    const int k = anchors[i];
+    const UnitPoint anchor{UnitQ::fromRaw(shape_[2 * k]), UnitQ::fromRaw(shape_[2 * k + 1])};
+    const WidePixelPos p = featurePositionWide(anchor, t, {deltas[2 * i], deltas[2 * i + 1]}, box);
+    const bool inside = !empty && uint64_t(p.x) < width && uint64_t(p.y) < height;
+    pixelAt_[i] = inside ? frame.row(int(p.y)) + p.x : &kOutside;
+  }
+  for (int i = 0; i < m.featuresPerLevel; ++i) pixels_[i] = *pixelAt_[i];
+}
+
+void ErtPredictor::chooseLeaves(int level) {
+  const LandmarkModel& m = model_;
+  const size_t firstTree = size_t(level) * m.treesPerLevel;
+  int j = 0;
+  for (; j + kTreeBatch <= m.treesPerLevel; j += kTreeBatch) {
+    treeLeaves<kTreeBatch>(m.treeSplits(firstTree + j), m.depth, pixels_.data(), &leafIndex_[j]);
+  }
+  for (; j < m.treesPerLevel; ++j) {
+    leafIndex_[j] = treeLeaf(m.treeSplits(firstTree + j), m.depth, pixels_.data());
+  }
+  for (j = 0; j < m.treesPerLevel; ++j) {
+    leaves_[j] = m.treeLeaf(firstTree + j, leafIndex_[j]);
+    shifts_[j] = uint8_t(m.leafShift(firstTree + j, leafIndex_[j]));
+  }
 }
 
 void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<PixelPoint> out) {
@@ -39,24 +82,12 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
   for (int level = 0; level < m.levels; ++level) {
     // Feature pixels are placed relative to the current shape: the mean
     // shape's offsets turned and scaled by the similarity mean -> current.
-    const Similarity t = similarityBetween(mean_, shape_);
-    const size_t base = size_t(level) * m.featuresPerLevel;
-    for (int i = 0; i < m.featuresPerLevel; ++i) {
-      const int k = m.anchors[base + i];
-      const UnitPoint anchor{UnitQ::fromRaw(shape_[2 * k]), UnitQ::fromRaw(shape_[2 * k + 1])};
-      const UnitPoint delta{m.deltas[2 * (base + i)], m.deltas[2 * (base + i) + 1]};
-      pixels_[i] = pixelOrZero(frame, featurePosition(anchor, t, delta, box));
-    }
+    samplePixels(frame, box, level, similarityBetween(mean_, shape_));
     // Walk every tree of the level first, then add the leaves: the leaf
     // loads are independent of each other and are prefetched a few trees
-    // ahead (the leaves, 32 MB, do not fit any cache; the walk is cheap).
-    const size_t firstTree = size_t(level) * m.treesPerLevel;
-    for (int j = 0; j < m.treesPerLevel; ++j) {
-      const size_t tree = firstTree + j;
-      const int leaf = treeLeaf(m.treeSplits(tree), m.depth, pixels_.data());
-      leaves_[j] = m.treeLeaf(tree, leaf);
-      shifts_[j] = uint8_t(m.leafShift(tree, leaf));
-    }
+    // ahead (the leaves, 32 MB, do not fit the inner caches; the walk is
+    // cheap). Prefetching during the walk instead stalls the walk.
+    chooseLeaves(level);
     for (int j = 0; j < m.treesPerLevel; ++j) {
       if (j + kPrefetchTrees < m.treesPerLevel) prefetch(leaves_[j + kPrefetchTrees], values);
       addLeaf(shape_.data(), leaves_[j], values, shifts_[j]);

@@ -30,12 +30,24 @@ class ErtPredictor {
   std::span<const int32_t> lastShapeRaw() const { return shape_; }
 
  private:
+  // Trees walked side by side (treeLeaves): enough independent walks for the
+  // CPU to overlap their loads (8 and 16 were best on the bench, 32 or a whole
+  // level slower).
+  static constexpr int kTreeBatch = 8;
+
+  // The feature pixels of `level` into pixels_, placed by the similarity t.
+  void samplePixels(const GreyView& frame, const PixelBox& box, int level, Similarity t);
+  // Each tree's leaf of `level` for pixels_ into leaves_ and shifts_.
+  void chooseLeaves(int level);
+
   LandmarkModel model_;
-  std::vector<int32_t> mean_;           // raw UnitQ of model_.meanShape
-  std::vector<int32_t> shape_;          // raw UnitQ, the shape being regressed
-  std::vector<uint8_t> pixels_;         // feature pixel values of one level
-  std::vector<const int16_t*> leaves_;  // the leaf each tree of a level chose
-  std::vector<uint8_t> shifts_;         // and its scale
+  std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape
+  std::vector<int32_t> shape_;           // raw UnitQ, the shape being regressed
+  std::vector<const uint8_t*> pixelAt_;  // where each feature pixel of a level is read,
+  std::vector<uint8_t> pixels_;          // its value
+  std::vector<int> leafIndex_;           // the leaf each tree of a level chose,
+  std::vector<const int16_t*> leaves_;   // its values
+  std::vector<uint8_t> shifts_;          // and its scale
 };
 
 }  // namespace mien::track

@@ -120,6 +120,26 @@ TEST(TrackKernels, SimilarityMatchesDouble) {
   EXPECT_EQ(similarityBetween(same, turned).b.raw(), 1 << 28);
 }
 
+TEST(TrackKernels, RoundShiftSmallRoundsAsRoundShift) {
+  // The branch-free rounding must give fixed::detail::roundShift's result,
+  // ties away from zero, for both signs.
+  uint32_t s = 13;
+  for (int i = 0; i < 200000; ++i) {
+    const int shift = 1 + int(rng(s) % 40);
+    const int64_t v = (int64_t(rng(s)) << 29 ^ int64_t(rng(s))) >> int(rng(s) % 60);
+    for (const int64_t x : {v, -v}) {
+      EXPECT_EQ(roundShiftSmall(x, shift), fixed::detail::roundShift(x, shift))
+          << x << " " << shift;
+    }
+  }
+  EXPECT_EQ(roundShiftSmall(3, 1), 2);  // 1.5 -> 2
+  EXPECT_EQ(roundShiftSmall(-3, 1), -2);
+  EXPECT_EQ(roundShiftSmall(-1, 1), -1);  // -0.5 -> -1
+  EXPECT_EQ(roundShiftSmall(-5, 2), -1);  // -1.25 -> -1
+  EXPECT_EQ(roundShiftSmall(-6, 2), -2);  // -1.5 -> -2
+  EXPECT_EQ(roundShiftSmall(int64_t{1} << 61, 61), 1);
+}
+
 TEST(TrackKernels, FeaturePositionMatchesDouble) {
   uint32_t s = 5;
   for (int i = 0; i < 100000; ++i) {
@@ -205,6 +225,39 @@ TEST(TrackKernels, TreeLeafMatchesRecursiveWalk) {
   const uint8_t eq[2] = {20, 10}, gt[2] = {21, 10};
   EXPECT_EQ(treeLeaf(&one, 1, eq), 1);
   EXPECT_EQ(treeLeaf(&one, 1, gt), 0);
+}
+
+TEST(TrackKernels, TreeLeavesWalksEachTreeAsTreeLeafDoes) {
+  // Eight trees stored one after the other, walked side by side: each must
+  // reach the leaf its own recursive walk reaches.
+  uint32_t s = 11;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int depth = 1 + int(rng(s) % 6), count = (1 << depth) - 1;
+    std::vector<SplitFeature> splits(size_t(8) * count);
+    for (auto& f : splits) {
+      f = {uint16_t(rng(s) % 40), uint16_t(rng(s) % 40), int16_t(int(rng(s) % 201) - 100)};
+    }
+    std::vector<uint8_t> px(40);
+    for (auto& p : px) p = uint8_t(rng(s));
+    int leaves[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    treeLeaves<8>(splits.data(), depth, px.data(), leaves);
+    for (int k = 0; k < 8; ++k) {
+      const SplitFeature* tree = &splits[size_t(k) * count];
+      size_t i = 0;
+      while (i < size_t(count)) {
+        const int d = int(px[tree[i].idx1]) - int(px[tree[i].idx2]);
+        i = d > tree[i].thresh ? 2 * i + 1 : 2 * i + 2;
+      }
+      EXPECT_EQ(leaves[k], int(i) - count) << "trial " << trial << " tree " << k;
+    }
+  }
+  // Ties go right in every tree, as in treeLeaf.
+  const SplitFeature two[2] = {{0, 1, 10}, {0, 1, 9}};
+  const uint8_t eq[2] = {20, 10};
+  int leaves[2];
+  treeLeaves<2>(two, 1, eq, leaves);
+  EXPECT_EQ(leaves[0], 1);
+  EXPECT_EQ(leaves[1], 0);
 }
 
 TEST(TrackKernels, AddLeafIsExact) {

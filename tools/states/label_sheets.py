@@ -3,6 +3,7 @@
 crops from the original images, and the CSV files the labels go into.
 
     label_sheets.py make --task mouth --data ../shared/data --build build/states --out build/states/sheets
+    label_sheets.py make --task mouth --model config/states/state_model.bin ...   # second round
     label_sheets.py show --task mouth --labels tools/states/labels/mouth.csv --out build/states/check
 
 `make` picks the candidates of a task (the rare classes the datasets' own
@@ -19,7 +20,10 @@ tools/states/labels/<task>.csv in the codes of ../shared/data/labels/videos.csv:
     eyes   ecl ecr   1 closed / 0 open, image-left eye then image-right eye
     face   asym      -1 image-left side raised or closed / 0 / 1 image-right side
 
-"?" is "not clear"; the training leaves those out. `show` draws a sheet of
+"?" is "not clear"; the training leaves those out. With --model, `make` picks
+the images (not yet hand-labelled for the task) that the model puts in a rare
+class: its false alarms and missed-by-the-teacher positives are what the next
+training most needs labelled. `show` draws a sheet of
 labelled tiles with their labels, for checking a sample by eye."""
 import argparse
 import csv
@@ -122,6 +126,37 @@ def candidates(task, data, build):
     return [(int(i), os.path.relpath(rows[i][0], os.path.join(data, "faces"))) for i in sel], rows
 
 
+def model_candidates(task, data, build, model, tool):
+    """Images the model puts in the task's rare classes, not hand-labelled yet."""
+    import subprocess
+    rows = sd.image_list(data)
+    rec = sd.load_records(os.path.join(build, "images", "features.bin"))
+    idx = np.nonzero(np.asarray(rec["aug"]) == 0)[0]
+    feat = os.path.join(build, "label_candidates.bin")
+    np.asarray(rec[idx]).tofile(feat)
+    out = os.path.join(build, "label_candidates.csv")
+    subprocess.run([tool, "score", feat, model, out], check=True)
+    sc = np.genfromtxt(out, delimiter=",", names=True)
+    items = np.asarray(rec[idx]["item"])
+
+    def best(name, classes):
+        return np.array(classes)[np.argmax(np.stack([sc[f"{name}_{k}"] for k in range(len(classes))], 1), 1)]
+    if task == "eyes":
+        pick = (sc["eye_closed_1"] > sc["eye_closed_0"]) | (sc["eye_left_1"] > sc["eye_left_0"])
+    elif task == "mouth":
+        pick = (best("mouth_emotion", [-1, 0, 1]) == -1) | (best("mouth_shape", [-1, 0, 1]) == -1)
+    elif task == "brows":
+        pick = sc["brow_frown_1"] > sc["brow_frown_0"]
+    else:
+        pick = best("asymmetry", [-1, 0, 1]) != 0
+    hand = sd.hand_labels(data)
+    cols = TASKS[task][0]
+    sel = [int(i) for i in items[pick] if not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols)]
+    rng = np.random.default_rng(12)
+    sel = [sel[i] for i in rng.permutation(len(sel))]
+    return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
+
+
 def sheet(task, tiles, cols):
     _, (tw, th), _ = TASKS[task]
     rows = (len(tiles) + cols - 1) // cols
@@ -143,13 +178,20 @@ def main():
     ap.add_argument("--out", default="build/states/sheets")
     ap.add_argument("--labels", help="show: the labels CSV")
     ap.add_argument("--per-sheet", type=int, default=30)
+    ap.add_argument("--model", help="make: candidates from this model's rare-class answers")
+    ap.add_argument("--features-tool", default="build/release/tools/mien-states-features")
+    ap.add_argument("--prefix", help="make: sheet name prefix (default: the task, or TASK_r2 with --model)")
     ap.add_argument("--sample", type=int, default=60, help="show: tiles drawn at random")
     a = ap.parse_args()
     lms = load_landmarks(a.build)
     os.makedirs(a.out, exist_ok=True)
     cols = 6 if a.task != "face" else 8
     if a.cmd == "make":
-        cands, rows = candidates(a.task, a.data, a.build)
+        if a.model:
+            cands, rows = model_candidates(a.task, a.data, a.build, a.model, a.features_tool)
+        else:
+            cands, rows = candidates(a.task, a.data, a.build)
+        prefix = a.prefix or (a.task + "_r2" if a.model else a.task)
         n_sheets = (len(cands) + a.per_sheet - 1) // a.per_sheet
         for s in range(n_sheets):
             part = cands[s * a.per_sheet:(s + 1) * a.per_sheet]
@@ -157,12 +199,12 @@ def main():
             for k, (item, _) in enumerate(part):
                 scale, lm = lms[item]
                 tiles.append((crop(a.task, load_image(rows[item][0], scale), lm), str(k)))
-            base = os.path.join(a.out, f"{a.task}_{s:02d}")
+            base = os.path.join(a.out, f"{prefix}_{s:02d}")
             sheet(a.task, tiles, cols).save(base + ".png")
             with open(base + ".txt", "w") as f:
                 for k, (_, name) in enumerate(part):
                     f.write(f"{k},{name}\n")
-        print(f"{len(cands)} candidates on {n_sheets} sheets in {a.out}/{a.task}_NN.png")
+        print(f"{len(cands)} candidates on {n_sheets} sheets in {a.out}/{prefix}_NN.png")
     else:
         rows = sd.image_list(a.data)
         by_name = {os.path.relpath(r[0], os.path.join(a.data, "faces")): i for i, r in enumerate(rows)}

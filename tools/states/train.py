@@ -135,9 +135,11 @@ def teacher_labels(rows, rec, hand):
     # Hand labels (tools/states/labels/, ../shared/data/labels/) win over the
     # teacher. Codes are in the image's terms: ecl is the image's left eye =
     # the person's right; mirrored records swap the eyes and negate the
-    # asymmetry. A '?' (unclear by eye) leaves the teacher's label: trained
-    # both ways, keeping it scored better on the held-out hand labels (more
-    # samples outweigh the noise the hand labels did not remove).
+    # asymmetry. A '?' (unclear by eye) and an image nobody looked at keep the
+    # teacher's label, even for the classes where the teacher was mostly
+    # wrong when checked (docs/state-model.md): trained both ways, dropping
+    # them scored no better on held-out hand labels and left the asymmetry
+    # classifier never firing (too few clean positives to learn from).
     rel = [sd.rel_name(rows[i][0]) for i in items]
     looked = {k: np.zeros(n, dtype=bool) for k in L}
     for r, f in enumerate(rel):

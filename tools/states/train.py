@@ -304,11 +304,19 @@ def main():
     feat_path = os.path.join(img_dir, "features.bin")
     list_path = os.path.join(img_dir, "list.txt")
     listing = "".join(p + ("\ttight" if tight else "") + "\n" for p, tight, *_ in rows)
-    if not (os.path.exists(feat_path) and os.path.exists(list_path) and open(list_path).read() == listing):
+    # The features depend on the images and on the extractor (the core's
+    # patch and LBP code): a rebuilt extractor invalidates the cache.
+    import hashlib
+    tool_key = hashlib.sha1(open(a.features_tool, "rb").read()).hexdigest()
+    key_path = os.path.join(img_dir, "extractor.sha1")
+    cached = os.path.exists(feat_path) and os.path.exists(list_path) and os.path.exists(key_path) and \
+        open(list_path).read() == listing and open(key_path).read() == tool_key
+    if not cached:
         open(list_path, "w").write(listing)
         log(f"[1/5] landmarks and features of {len(rows)} images ({a.augment} records each)")
         subprocess.run([a.features_tool, "images", list_path, img_dir, "--augment", str(a.augment),
                         "--seed", str(a.seed)], check=True)
+        open(key_path, "w").write(tool_key)
     else:
         log(f"[1/5] features up to date in {feat_path}")
     rec = sd.load_records(feat_path)

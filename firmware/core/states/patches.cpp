@@ -114,7 +114,7 @@ bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec
   // Sub-samples per output pixel: source pixels per output pixel, rounded.
   const int64_t stepQ16 =
       roundDiv(int64_t(spec.side.raw()) * face.interocular.raw(), int64_t(n) << kFaceFrac);
-  const int k = int(std::clamp<int64_t>(roundShift(stepQ16, kPixelFrac), 1, 4));
+  const int k = int(std::clamp<int64_t>(roundShift(stepQ16, kPixelFrac), 1, kMaxSubsamples));
   const int64_t nk = int64_t(n) * k;
 
   const int64_t ca = spec.centreA.raw();
@@ -135,7 +135,7 @@ bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec
   // Positions are affine in the sub-sample indices: per-axis terms in Q.32
   // pixels (x = ox + a dx - b dy, y = oy + a dy + b dx), computed once, so
   // the inner loop only adds.
-  std::array<int64_t, kMaxPatchSize * 4> ax{}, ay{}, bx{}, by{};
+  std::array<int64_t, kMaxPatchSize * kMaxSubsamples> ax{}, ay{}, bx{}, by{};
   for (int64_t t = 0; t < nk; ++t) {
     const int64_t a2 = spec.mirrored ? along(ca, nk - 1 - t) : along(ca, t);
     const int64_t b2 = along(cb, t);
@@ -159,7 +159,7 @@ bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec
   const uint32_t kk = uint32_t(k * k);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
-      uint32_t sum = 0;  // Q.16 grey, at most 16 samples * 255 * 2^16 < 2^28
+      uint32_t sum = 0;  // Q.16 grey, at most kMaxSubsamples^2 (<= 16) samples * 255 * 2^16 < 2^28
       for (int sj = 0; sj < k; ++sj) {
         const int tj = j * k + sj;
         for (int si = 0; si < k; ++si) {

@@ -71,9 +71,15 @@ const std::array<uint8_t, kLandmarks>& mirrorPermutation();
 // Faces whose eyes are closer than this (pixels) are too small for a patch.
 inline constexpr int kMinInterocularPixels = 12;
 
+// At most k x k sub-samples per patch pixel. 2 rather than 4: a large face
+// (k = 4 would be 16 bilinear samples per pixel) is then sampled at every
+// other source pixel, which keeps the state stage a small part of the
+// per-frame budget; trained and measured with this value.
+inline constexpr int kMaxSubsamples = 2;
+
 // Crops one region into out (size*size bytes, row-major), bilinear with
 // k x k sub-samples per output pixel (k = round(source pixels per output
-// pixel), 1..4) so that a large face is area-averaged, not aliased. Returns
+// pixel), 1..kMaxSubsamples) so that a large face is area-averaged. Returns
 // false, leaving out unspecified, when the face is too small or any part of
 // the region falls outside the frame. Positions Q.32 pixels in int64 (per-axis
 // terms computed once, then only added), bilinear weights 8 bits, sums in

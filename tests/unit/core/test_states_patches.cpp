@@ -32,7 +32,7 @@ std::vector<uint8_t> referencePatch(const Image& img, const Pose& pose, const Re
                                     double noseB) {
   const int n = s.size;
   const double side = s.side.toDouble();
-  const int k = std::clamp(int(std::lround(side * pose.d / n)), 1, 4);
+  const int k = std::clamp(int(std::lround(side * pose.d / n)), 1, kMaxSubsamples);
   const double ca = s.centreA.toDouble();
   const double cb = s.centreB.toDouble() + (s.anchor == Anchor::NoseBase ? noseB : 0);
   std::vector<uint8_t> out(size_t(n * n));

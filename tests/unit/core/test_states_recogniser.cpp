@@ -67,7 +67,7 @@ TEST(StatesRecogniser, ReadsEachEyeOnItsOwnSide) {
 }
 
 TEST(StatesRecogniser, PatchOffTheFrameGivesUnknownNotGarbage) {
-  const Pose pose{240, 45, 70, 0.0};  // brows and face patch reach above the frame
+  const Pose pose{240, 40, 70, 0.0};  // brows and face patch reach above the frame
   const Image img = render(pose, 480, 480);
   StateModel m = handModel();
   // A brow classifier that would say "frown" on anything it saw.

@@ -1,6 +1,7 @@
 # mien-device: the composition root (camera -> chain -> link + recording).
 add_library(mien_device_lib STATIC
   reference_chain.cpp
+  huge_page_memory.cpp
   reference/direct_fit.cpp
   reference/dlib_landmarks.cpp
   reference/face_detector.cpp

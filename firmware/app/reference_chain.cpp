@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "huge_page_memory.h"
+
 namespace mien {
 
 namespace {
@@ -82,8 +84,10 @@ ReferenceChain::ReferenceChain(const ModelPaths& paths, const ChainOptions& opti
   if (options.landmarks == LandmarkBackend::Dlib) {
     landmarks_ = std::make_unique<reference::DlibLandmarks>(paths.landmarkModel);
   } else {
+    // The leaves on huge pages (huge_page_memory.h): 0.33 -> 0.30 ms per frame
+    // for the predictor on the dev machine (bench_landmarks, its huge-pages variant).
     tracker_ = std::make_unique<track::LandmarkTracker>(
-        track::loadLandmarkModel(paths.fixedLandmarkModel));
+        track::loadLandmarkModel(paths.fixedLandmarkModel, hugePageMemory()));
   }
   model_ = fit::parseCandide(fit::readTextFile(paths.candide), paths.candide);
   const fit::AuBasis aus = fit::buildAuBasis(model_, fit::readTextFile(paths.auMap), paths.auMap);

@@ -3,8 +3,9 @@
 // present, frames of ../shared/data/videos, boxes from tracking them).
 //
 //   bench_landmarks                      Google Benchmark runs, then the
-//                                        median dlib/fixed ratio of 9
-//                                        interleaved rounds
+//                                        median dlib/fixed and fixed/fixed-on-
+//                                        huge-pages ratios of 9 interleaved
+//                                        rounds
 //   bench_landmarks --callgrind=fixed|dlib   N frames with callgrind
 //     instrumentation on only around the predictions; run as
 //     valgrind --tool=callgrind --instr-atstart=no build/.../bench_landmarks --callgrind=fixed
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "huge_page_memory.h"
 #include "reference/dlib_landmarks.h"
 #include "reference/face_detector.h"
 #include "reference_chain.h"
@@ -40,6 +42,9 @@ struct Fixture {
   std::vector<Sample> samples;
   std::unique_ptr<reference::DlibLandmarks> dlib;
   std::unique_ptr<track::ErtPredictor> fixed;
+  // The same model with its leaves on transparent huge pages, as mien-device
+  // loads it (firmware/app/huge_page_memory.h).
+  std::unique_ptr<track::ErtPredictor> fixedHuge;
 };
 
 GreyView viewOf(const cv::Mat& m) {
@@ -90,8 +95,11 @@ Fixture& fixture() {
     }
     f.fixed =
         std::make_unique<track::ErtPredictor>(track::loadLandmarkModel(paths.fixedLandmarkModel));
-    std::printf("bench_landmarks: %zu frames with boxes (astronaut + %zu clips)\n",
-                f.samples.size(), clips.size());
+    f.fixedHuge = std::make_unique<track::ErtPredictor>(
+        track::loadLandmarkModel(paths.fixedLandmarkModel, hugePageMemory()));
+    std::printf("bench_landmarks: %zu frames with boxes (astronaut + %zu clips); huge pages %s\n",
+                f.samples.size(), clips.size(),
+                hugePageMemory()->lastAdviceTaken() ? "advised" : "refused (normal pages)");
     return f;
   }();
   return f;
@@ -103,6 +111,11 @@ void runDlib(const Sample& s) {
 void runFixed(const Sample& s) {
   track::Landmarks68 out;
   fixture().fixed->predict(viewOf(s.grey), s.box, out);
+  benchmark::DoNotOptimize(out);
+}
+void runFixedHuge(const Sample& s) {
+  track::Landmarks68 out;
+  fixture().fixedHuge->predict(viewOf(s.grey), s.box, out);
   benchmark::DoNotOptimize(out);
 }
 
@@ -118,8 +131,15 @@ void BM_FixedLandmarks(benchmark::State& state) {
   for (auto _ : state) runFixed(samples[i++ % samples.size()]);
   state.SetItemsProcessed(state.iterations());
 }
+void BM_FixedLandmarksHugePages(benchmark::State& state) {
+  const auto& samples = fixture().samples;
+  size_t i = 0;
+  for (auto _ : state) runFixedHuge(samples[i++ % samples.size()]);
+  state.SetItemsProcessed(state.iterations());
+}
 BENCHMARK(BM_DlibLandmarks)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FixedLandmarks)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FixedLandmarksHugePages)->Unit(benchmark::kMicrosecond);
 
 double secondsFor(void (*run)(const Sample&)) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -146,13 +166,25 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   // Side by side in one run: rounds alternate so both see the same machine state.
-  std::vector<double> ratios, dlibMs, fixedMs;
+  std::vector<double> ratios, hugeRatios, dlibMs, fixedMs, hugeMs;
   const double frames = double(fixture().samples.size());
   for (int round = 0; round < 9; ++round) {
-    const double d = secondsFor(runDlib), f = secondsFor(runFixed);
+    // The two fixed variants swap order every round: neither always runs on
+    // the caches the other left.
+    const double d = secondsFor(runDlib);
+    double f = 0, h = 0;
+    if (round % 2 == 0) {
+      f = secondsFor(runFixed);
+      h = secondsFor(runFixedHuge);
+    } else {
+      h = secondsFor(runFixedHuge);
+      f = secondsFor(runFixed);
+    }
     ratios.push_back(d / f);
+    hugeRatios.push_back(f / h);
     dlibMs.push_back(1e3 * d / frames);
     fixedMs.push_back(1e3 * f / frames);
+    hugeMs.push_back(1e3 * h / frames);
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -160,8 +192,8 @@ int main(int argc, char** argv) {
   };
   std::printf(
       "per frame, median of 9 rounds over %.0f frames: dlib %.3f ms, fixed %.3f ms, "
-      "dlib/fixed ratio %.2f\n",
-      frames, median(dlibMs), median(fixedMs), median(ratios));
+      "fixed on huge pages %.3f ms, dlib/fixed ratio %.2f, fixed/huge-pages ratio %.2f\n",
+      frames, median(dlibMs), median(fixedMs), median(hugeMs), median(ratios), median(hugeRatios));
   benchmark::Shutdown();
   return 0;
 }

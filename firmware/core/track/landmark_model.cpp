@@ -72,7 +72,8 @@ size_t expectedSize(const LandmarkModel& m) {
 
 }  // namespace
 
-LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::string& name) {
+LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::string& name,
+                                 std::pmr::memory_resource* leafMemory) {
   if (bytes.size() < kHeaderBytes + 4) fail(name, "truncated (no header)");
   for (size_t i = 0; i < kMagic.size(); ++i) {
     if (bytes[i] != kMagic[i]) fail(name, "not a mien landmark model (bad magic)");
@@ -80,7 +81,7 @@ LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::stri
   Reader r(bytes.subspan(kMagic.size()));
   const uint16_t version = r.u16();
   if (version != kVersion) fail(name, "unsupported version " + std::to_string(version));
-  LandmarkModel m;
+  LandmarkModel m(leafMemory);
   m.parts = r.u16();
   m.levels = r.u16();
   m.treesPerLevel = r.u16();
@@ -161,13 +162,13 @@ LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::stri
   return m;
 }
 
-LandmarkModel loadLandmarkModel(const std::string& path) {
+LandmarkModel loadLandmarkModel(const std::string& path, std::pmr::memory_resource* leafMemory) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open the file (build it with the mien_landmark_model target)");
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                              std::istreambuf_iterator<char>());
   if (in.bad()) fail(path, "read error");
-  return parseLandmarkModel(bytes, path);
+  return parseLandmarkModel(bytes, path, leafMemory);
 }
 
 std::vector<uint8_t> serializeLandmarkModel(const LandmarkModel& m) {

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory_resource>
 #include <span>
 #include <string>
 #include <vector>
@@ -32,6 +33,14 @@ struct SplitFeature {
 };
 
 struct LandmarkModel {
+  LandmarkModel() = default;
+  // Places the leaf array (32 MB for dlib's model, read at random every
+  // frame) in `leafMemory`, which must outlive the model: the app backs it
+  // with huge pages (firmware/app/huge_page_memory.h), which the std-only core
+  // cannot ask for. Moving the model keeps the leaves where they are; a copy,
+  // or moving into an existing model, puts them in the default resource.
+  explicit LandmarkModel(std::pmr::memory_resource* leafMemory) : leaves(leafMemory) {}
+
   int parts = 0;             // landmarks (68)
   int levels = 0;            // cascade levels (dlib: 15)
   int treesPerLevel = 0;     // (500)
@@ -48,8 +57,8 @@ struct LandmarkModel {
   // the shift (0..24) chosen per leaf as the largest that fits its biggest
   // value, so the error is at most 2^-(shift+1) per value. (One shift per
   // tree was 3x worse against dlib: early trees' leaves differ in size.)
-  std::vector<uint8_t> leafShifts;  // levels * treesPerLevel * leavesPerTree()
-  std::vector<int16_t> leaves;      // levels * treesPerLevel * leavesPerTree() * 2 * parts
+  std::vector<uint8_t> leafShifts;   // levels * treesPerLevel * leavesPerTree()
+  std::pmr::vector<int16_t> leaves;  // levels * treesPerLevel * leavesPerTree() * 2 * parts
 
   int splitsPerTree() const { return (1 << depth) - 1; }
   int leavesPerTree() const { return 1 << depth; }
@@ -76,9 +85,13 @@ inline constexpr int kMaxUnitMagnitude = 16;
 
 // The file's bytes (see docs/landmark-model.md); the last 4 are a CRC-32 of
 // the rest. Throws std::runtime_error("landmark model <name>: <why>") on a
-// truncated, altered or inconsistent file.
-LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::string& name);
-LandmarkModel loadLandmarkModel(const std::string& path);
+// truncated, altered or inconsistent file. The leaves are allocated from
+// `leafMemory` (see LandmarkModel(leafMemory)); the default is operator new.
+LandmarkModel parseLandmarkModel(
+    std::span<const uint8_t> bytes, const std::string& name,
+    std::pmr::memory_resource* leafMemory = std::pmr::get_default_resource());
+LandmarkModel loadLandmarkModel(const std::string& path, std::pmr::memory_resource* leafMemory =
+                                                             std::pmr::get_default_resource());
 // The inverse of parseLandmarkModel (the converter and tests write with it).
 std::vector<uint8_t> serializeLandmarkModel(const LandmarkModel& model);
 

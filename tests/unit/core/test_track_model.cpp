@@ -4,9 +4,11 @@
 
 #include <cstdio>
 #include <fstream>
+#include <memory_resource>
 #include <string>
 #include <vector>
 
+#include "track/ert_predictor.h"
 #include "track/landmark_model.h"
 #include "track/synthetic_model.h"
 #include "wire/packet.h"
@@ -132,6 +134,62 @@ TEST(TrackModel, MissingFileNamesIt) {
       .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   EXPECT_EQ(loadLandmarkModel(path).treeCount(), 48u);
   std::remove(path.c_str());
+}
+
+// A memory resource that counts the bytes it holds (the app's stand-in is
+// huge-page memory, firmware/app/huge_page_memory.h).
+class CountingMemory : public std::pmr::memory_resource {
+ public:
+  size_t live = 0;
+
+ private:
+  void* do_allocate(size_t bytes, size_t alignment) override {
+    live += bytes;
+    return std::pmr::new_delete_resource()->allocate(bytes, alignment);
+  }
+  void do_deallocate(void* p, size_t bytes, size_t alignment) override {
+    live -= bytes;
+    std::pmr::new_delete_resource()->deallocate(p, bytes, alignment);
+  }
+  bool do_is_equal(const std::pmr::memory_resource& o) const noexcept override {
+    return this == &o;
+  }
+};
+
+TEST(TrackModel, LeavesLiveWhereTheLoaderIsTold) {
+  const LandmarkModel m = makeSyntheticModel(7, 3, 24, 50, 4);
+  const std::vector<uint8_t> bytes = serializeLandmarkModel(m);
+  EXPECT_EQ(parseLandmarkModel(bytes, "default").leaves.get_allocator().resource(),
+            std::pmr::get_default_resource());
+
+  CountingMemory memory;
+  {
+    LandmarkModel placed = parseLandmarkModel(bytes, "placed", &memory);
+    expectSame(placed, m);
+    EXPECT_EQ(placed.leaves.get_allocator().resource(), &memory);
+    // Only the leaves, allocated once (no growth, no copy).
+    EXPECT_EQ(memory.live, placed.leaves.size() * sizeof(int16_t));
+    const size_t leafBytes = memory.live;
+
+    // The predictor keeps them where they are and predicts the same.
+    ErtPredictor onMemory(std::move(placed));
+    ErtPredictor plain(parseLandmarkModel(bytes, "default"));
+    EXPECT_EQ(onMemory.model().leaves.get_allocator().resource(), &memory);
+    EXPECT_EQ(memory.live, leafBytes);
+    const int w = 96, h = 80;
+    std::vector<uint8_t> img(size_t(w) * h);
+    for (size_t i = 0; i < img.size(); ++i) img[i] = uint8_t((i * 37) ^ (i / w * 11));
+    const GreyView g{img.data(), w, h, w};
+    const PixelBox box{10, 8, 70, 68};
+    std::vector<PixelPoint> a(size_t(m.parts)), b(size_t(m.parts));
+    onMemory.predict(g, box, a);
+    plain.predict(g, box, b);
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].x.raw(), b[i].x.raw()) << i;
+      EXPECT_EQ(a[i].y.raw(), b[i].y.raw()) << i;
+    }
+  }
+  EXPECT_EQ(memory.live, 0u);
 }
 
 }  // namespace

@@ -162,6 +162,9 @@ constexpr std::array<Group, 5> kGroups = {
 struct Agreement {
   std::array<double, 5> sum{}, max{};
   std::array<int, 5> count{};
+  std::array<int, 5> over3{};  // landmarks further than 3 % of the IOD
+  std::array<std::string, 5> worstAt;
+  std::string at;  // where the next frame comes from, for the report
   int frames = 0;
 
   void add(const std::array<dlib::dpoint, 68>& ref, const track::Landmarks68& fixed) {
@@ -179,7 +182,9 @@ struct Agreement {
       for (int i = kGroups[g].first; i <= kGroups[g].last; ++i) {
         const double e = (fixed[i] - ref[i]).length() / iod;
         sum[g] += e;
+        if (e > max[g]) worstAt[g] = at + " landmark " + std::to_string(i);
         max[g] = std::max(max[g], e);
+        over3[g] += e > 0.03;
         ++count[g];
       }
     }
@@ -187,8 +192,10 @@ struct Agreement {
   }
   void print(const char* what) const {
     for (size_t g = 0; g < kGroups.size(); ++g) {
-      std::printf("%s %-5s: mean %.3f %%, max %.3f %% of IOD over %d frames\n", what,
-                  kGroups[g].name, 100 * sum[g] / std::max(1, count[g]), 100 * max[g], frames);
+      std::printf(
+          "%s %-5s: mean %.3f %%, max %.3f %% of IOD over %d frames (%s); %d of %d over 3 %%\n",
+          what, kGroups[g].name, 100 * sum[g] / std::max(1, count[g]), 100 * max[g], frames,
+          worstAt[g].c_str(), over3[g], count[g]);
     }
   }
   // Mean <= 1 % and max <= 3 % of the IOD per group. `ownNoise`: dlib's
@@ -337,6 +344,8 @@ TEST_F(TrackerDlib, AgreesOnVideoFrames) {
         if (!r.found) continue;
       }
       // Same frame, same box: dlib's float predictor.
+      a.at = floatVsDouble.at = doubleVsFixed.at =
+          std::filesystem::path(clip).filename().string() + " frame " + std::to_string(k);
       const auto dimg = toDlib(grey);
       const auto ref = dlibReference().predict(dimg, r.box);
       const auto dbl = dlibReference().predictDouble(dimg, r.box);

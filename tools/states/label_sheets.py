@@ -16,6 +16,7 @@ tools/states/labels/<task>.csv in the codes of ../shared/data/labels/videos.csv:
 
     task   columns   codes
     mouth  emo shp   emo -1 corners down / 0 / 1 smile; shp -1 pouty / 0 / 1 stretched
+    lips   mo        1 lips apart (mouth open, any gap) / 0 lips together
     brows  fr        1 brows drawn together and down (frown) / 0
     eyes   ecl ecr   1 closed / 0 open, image-left eye then image-right eye
     face   asym      -1 image-left side raised or closed / 0 / 1 image-right side
@@ -39,6 +40,7 @@ import states_data as sd  # noqa: E402
 G = {n: i for i, n in enumerate(sd.GEO)}
 TASKS = {  # columns, tile size (w, h), crop size in interocular units (w, h)
     "mouth": (["emo", "shp"], (150, 100), (1.5, 1.0)),
+    "lips": (["mo"], (150, 100), (1.5, 1.0)),
     "brows": (["fr"], (180, 90), (2.2, 1.1)),
     "eyes": (["ecl", "ecr"], (200, 70), (2.4, 0.84)),
     "face": (["asym"], (130, 150), (2.4, 2.77)),
@@ -74,7 +76,7 @@ def crop(task, grey, lm):
     d = np.linalg.norm(el - er)
     ax = (el - er) / max(d, 1e-6)
     ay = np.array([-ax[1], ax[0]])
-    centre = {"mouth": lm[48:68].mean(0), "brows": lm[17:27].mean(0) * 0.6 + (er + el) / 2 * 0.4,
+    centre = {"mouth": lm[48:68].mean(0), "lips": lm[48:68].mean(0), "brows": lm[17:27].mean(0) * 0.6 + (er + el) / 2 * 0.4,
               "eyes": (er + el) / 2, "face": (er + el) / 2 + ay * 0.75 * d}[task]
     # Affine map from tile pixels to image pixels, aligned on the eye line.
     sx, sy = cw * d / tw, ch * d / th
@@ -108,6 +110,13 @@ def candidates(task, data, build):
         pick |= rare | (yale & np.isin(src, ["sad", "happy", "surprised", "wink"]))
         top(geo[:, G["corner_drop"]], 150, calm, True)       # neutral mouths that look down
         top(geo[:, G["mouth_width"]], 80, calm, False)       # narrow: pouts?
+    elif task == "lips":
+        # Lips neither clearly apart nor clearly together by the landmarks:
+        # where the teacher says nothing and talking mouths are.
+        gap = geo[:, G["lip_gap"]]
+        band = np.nonzero((gap > 0.015) & (gap < 0.08))[0]
+        rng = np.random.default_rng(13)
+        pick[rng.choice(band, min(600, len(band)), replace=False)] = True
     elif task == "brows":
         pick |= rare | (yale & np.isin(src, ["sad", "surprised", "sleepy"]))
         top(-geo[:, G["brow_gap"]], 150, calm, True)         # narrow inner-brow gap

@@ -8,7 +8,7 @@ import argparse
 import csv
 import os
 
-HEADERS = {"mouth": ["emo", "shp"], "brows": ["fr"], "eyes": ["ecl", "ecr"], "face": ["asym"]}
+HEADERS = {"mouth": ["emo", "shp"], "lips": ["mo"], "brows": ["fr"], "eyes": ["ecl", "ecr"], "face": ["asym"]}
 LABELS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "labels")
 CODES = {"-1", "0", "1", "?"}
 

@@ -177,62 +177,13 @@ def prepare(path, tight):
 # ---------------------------------------------------------------- labels
 
 
-def read_csv(path):
-    with open(path, newline="") as f:
-        lines = [l for l in f if not l.startswith("#") and l.strip()]
-    return list(csv.DictReader(lines))
-
-
 def image_labels(data, labels_dir):
-    """faces/-relative file -> {state: code string}; '?' where unclear or where
-    two files disagree. Also returns the files read and the conflicts."""
-    out, conflicts, used = {}, 0, []
-
-    def put(key, state, v):
-        nonlocal conflicts
-        v = (v or "").strip()
-        if v == "":
-            return  # a row still being written
-        d = out.setdefault(key, {})
-        if state in d and d[state] != v:
-            if d[state] != "?" and v != "?":
-                conflicts += 1
-            d[state] = "?"
-        else:
-            d[state] = v
-
-    expr = os.path.join(data, "labels", "expressions.csv")
-    if os.path.exists(expr):
-        used.append(expr)
-        for r in read_csv(expr):
-            for s in STATES:
-                put("expressions/" + r["file"], s, r.get(s))
-    for path in sorted(glob.glob(os.path.join(labels_dir, "*.csv"))) if labels_dir else []:
-        rows = read_csv(path)
-        if not rows or "file" not in rows[0]:
-            continue
-        cols = [s for s in STATES if s in rows[0]]
-        if not cols:
-            continue
-        used.append(path)
-        for r in rows:
-            if r.get("file"):
-                for s in cols:
-                    put(r["file"].strip(), s, r.get(s))
-    # The same merge as mien's training and evaluation, where states_data has
-    # it (same files, same codes); this reading stays for the list of files
-    # and the conflict count, and for an older states_data.
-    try:
-        theirs = sd.hand_labels(data, labels_dir) if labels_dir and os.path.isdir(labels_dir) else None
-    except TypeError:
-        theirs = None
-    if theirs is not None:
-        theirs = {k: {s: v for s, v in d.items() if s in STATES} for k, d in theirs.items()}
-        if theirs != out:
-            print("note: states_data.hand_labels merges the label files differently; using its merge",
-                  file=sys.stderr)
-        out = theirs
-    return out, used, conflicts
+    """faces/-relative file -> {state: code string}, merged as mien's training
+    merges them (states_data.hand_labels), and the label files read."""
+    labels = sd.hand_labels(data, labels_dir)
+    used = [os.path.join(data, "labels", "expressions.csv")] + \
+        sorted(glob.glob(os.path.join(labels_dir, "*.csv")))
+    return {k: {s: v for s, v in d.items() if s in STATES} for k, d in labels.items()}, used
 
 
 def clip_labels(data):
@@ -325,7 +276,7 @@ def cmd_measure(a):
                 if p.lower().endswith((".jpg", ".jpeg", ".png")):
                     keys.append(os.path.relpath(p, faces))
     elif a.images == "labelled":
-        labels, used, _ = image_labels(a.data, a.labels_dir)
+        labels, used = image_labels(a.data, a.labels_dir)
         keys = sorted(labels)
         print(f"  images named in {len(used)} label files: {len(keys)}", flush=True)
     else:
@@ -496,7 +447,7 @@ def load_measures(path):
 def cmd_report(a):
     meas = load_measures(a.measures)
     clips = clip_labels(a.data)
-    images, used, conflicts = image_labels(a.data, a.labels_dir)
+    images, used = image_labels(a.data, a.labels_dir)
     yale = heldout_persons(a.data)
     if a.heldout_only:
         images = {k: v for k, v in images.items() if is_heldout(k, yale)}
@@ -515,7 +466,7 @@ def cmd_report(a):
            "the thresholds that suit these test labels best, an upper bound tuned on the test set, not a fair "
            "baseline. Rows true -1/0/1 or 0/1.\n",
            "Image labels from: " + ", ".join(f"`{u}`" for u in used) +
-           f" ({conflicts} conflicting labels between files, counted as unclear)." +
+           " (codes two files disagree on count as unclear)." +
            (" Held-out persons only (states_data.test_person; smiles never)." if a.heldout_only else "")]
     if unmeasured:
         out.append(f"\n{len(unmeasured)} labelled items have no row in the measures (run `measure` again, "

@@ -40,6 +40,10 @@ CLASSIFIERS = [  # id, name, region, classes (state values)
     (4, "mouth_closed", "mouth", [0, 1]),
     (5, "asymmetry", "face", [-1, 0, 1]),
 ]
+# The SVM's C where person-level cross-validation on the training people's
+# hand labels (cross_validate.py) chose another than --C: eye closed 0.719
+# balanced at C 0.02, 0.777 at 0.08, 0.800 at 0.3, 0.802 at 1.
+SVM_C = {"eye_closed": 0.3}
 REGION_ID = {"face": 0, "brows": 1, "eye_right": 2, "eye_left": 3, "mouth": 4}
 # Region layout: must equal states::defaultRegions() (the extractor used it).
 REGIONS = [  # region, anchor, size, grid, centreA, centreB, side, mirrored
@@ -333,7 +337,7 @@ def main():
 
     models, manifest = {}, dict(data=a.data, images=len(rows), records=int(len(rec)), augment=a.augment,
                                split="person-level: crc32(person) % 5 == 0 held out; smiles set train only",
-                               solver=f"LinearSVC (liblinear) C={a.C}, class_weight=balanced",
+                               solver=f"LinearSVC (liblinear) C={a.C} (per classifier: {SVM_C}), class_weight=balanced",
                                hand_labelled_images=len(hand), classifiers={})
     for cid, name, region, classes in CLASSIFIERS:
         t1 = time.time()
@@ -346,7 +350,7 @@ def main():
         binary = len(classes) == 2
         for c in ([1] if binary else classes):
             pos = y == c
-            clf = LinearSVC(C=a.C, class_weight="balanced", max_iter=3000, dual=False)
+            clf = LinearSVC(C=SVM_C.get(name, a.C), class_weight="balanced", max_iter=3000, dual=False)
             clf.fit(x, pos)
             s = clf.decision_function(x)
             phi, psi = fit_calibration(s, pos)

@@ -4,12 +4,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "anim/au_smoother.h"
 #include "fit/face_fitter.h"
+#include "reference/recorded_landmarks.h"
 #include "reference/state_aware_reference.h"
 
 namespace {
@@ -31,22 +30,11 @@ struct Data {
     aus = fit::buildAuBasis(model, fit::readTextFile(c + "candide3_aus.txt"), "a");
     map = fit::parseLandmarkMap(model, fit::readTextFile(c + "candide3_landmarks.txt"), "l");
     fitModel = fit::buildFitModel(model, aus, map);
-    std::ifstream in(std::string(MIEN_SOURCE_DIR) +
-                     "/tests/data/landmarks/astronaut_640x480_30.txt");
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream s(line);
-      int frame;
-      s >> frame;
-      Landmarks68 lm;
+    seq = testing::readRecordedLandmarks(std::string(MIEN_SOURCE_DIR) +
+                                         "/tests/data/landmarks/astronaut_640x480_30.txt");
+    for (const Landmarks68& lm : seq) {
       reference::Landmarks lf;
-      for (int i = 0; i < 68; ++i) {
-        int64_t x, y;
-        s >> x >> y;
-        lm[i] = {Q15_16::fromRaw(x), Q15_16::fromRaw(y)};
-        lf[i] = {float(lm[i].x.toDouble()), float(lm[i].y.toDouble())};
-      }
-      seq.push_back(lm);
+      for (int i = 0; i < 68; ++i) lf[i] = {float(lm[i].x.toDouble()), float(lm[i].y.toDouble())};
       seqFloat.push_back(lf);
     }
   }

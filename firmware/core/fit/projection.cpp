@@ -22,44 +22,20 @@ Mat3 multiply(const Mat3& a, const Mat3& b) {
   return out;
 }
 
-Mat3 rotX(fixed::SinCos sc, bool derivative) {
+// The rotation by angle a about `axis` (0 x, 1 y, 2 z), or with derivative its
+// d/da. (i, j) are the other two axes in cyclic order, so that for x it is
+// [1 0 0; 0 c -s; 0 s c] and the same pattern turns y and z.
+Mat3 rotAbout(int axis, fixed::SinCos sc, bool derivative) {
   Mat3 m;
   const Q1_14 c = sc.cos, s = sc.sin;
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
   if (!derivative) {
-    m(0, 0) = Q1_14(1.0);
-    m(1, 1) = c, m(1, 2) = -s;
-    m(2, 1) = s, m(2, 2) = c;
-  } else {  // d/da of the above
-    m(1, 1) = -s, m(1, 2) = -c;
-    m(2, 1) = c, m(2, 2) = -s;
-  }
-  return m;
-}
-
-Mat3 rotY(fixed::SinCos sc, bool derivative) {
-  Mat3 m;
-  const Q1_14 c = sc.cos, s = sc.sin;
-  if (!derivative) {
-    m(1, 1) = Q1_14(1.0);
-    m(0, 0) = c, m(0, 2) = s;
-    m(2, 0) = -s, m(2, 2) = c;
+    m(axis, axis) = Q1_14(1.0);
+    m(i, i) = c, m(i, j) = -s;
+    m(j, i) = s, m(j, j) = c;
   } else {
-    m(0, 0) = -s, m(0, 2) = c;
-    m(2, 0) = -c, m(2, 2) = -s;
-  }
-  return m;
-}
-
-Mat3 rotZ(fixed::SinCos sc, bool derivative) {
-  Mat3 m;
-  const Q1_14 c = sc.cos, s = sc.sin;
-  if (!derivative) {
-    m(2, 2) = Q1_14(1.0);
-    m(0, 0) = c, m(0, 1) = -s;
-    m(1, 0) = s, m(1, 1) = c;
-  } else {
-    m(0, 0) = -s, m(0, 1) = -c;
-    m(1, 0) = c, m(1, 1) = -s;
+    m(i, i) = -s, m(i, j) = -c;
+    m(j, i) = c, m(j, j) = -s;
   }
   return m;
 }
@@ -69,12 +45,12 @@ Mat3 rotZ(fixed::SinCos sc, bool derivative) {
 PoseRotation poseRotation(const FitPose& pose) {
   const fixed::SinCos x = fixed::sinCos(pose.rx), y = fixed::sinCos(pose.ry),
                       z = fixed::sinCos(pose.rz);
-  const Mat3 rx = rotX(x, false), ry = rotY(y, false), rz = rotZ(z, false);
+  const Mat3 rx = rotAbout(0, x, false), ry = rotAbout(1, y, false), rz = rotAbout(2, z, false);
   PoseRotation r;
   r.r = fixed::rotationFromEuler(pose.rx, pose.ry, pose.rz);
-  r.drx = multiply(multiply(rz, ry), rotX(x, true));
-  r.dry = multiply(multiply(rz, rotY(y, true)), rx);
-  r.drz = multiply(multiply(rotZ(z, true), ry), rx);
+  r.drx = multiply(multiply(rz, ry), rotAbout(0, x, true));
+  r.dry = multiply(multiply(rz, rotAbout(1, y, true)), rx);
+  r.drz = multiply(multiply(rotAbout(2, z, true), ry), rx);
   return r;
 }
 

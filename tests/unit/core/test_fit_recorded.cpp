@@ -6,35 +6,14 @@
 // then be the same on both.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
-
 #include "anim/au_smoother.h"
 #include "fit/face_fitter.h"
+#include "reference/recorded_landmarks.h"
 
 namespace mien::fit {
 namespace {
 
 using fixed::Q15_16;
-
-std::vector<Landmarks68> readSequence(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<Landmarks68> seq;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream s(line);
-    int frame;
-    s >> frame;
-    Landmarks68 lm;
-    for (auto& p : lm) {
-      int64_t x, y;
-      s >> x >> y;
-      p = {Q15_16::fromRaw(x), Q15_16::fromRaw(y)};
-    }
-    if (s) seq.push_back(lm);
-  }
-  return seq;
-}
 
 struct Hasher {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
@@ -52,8 +31,8 @@ TEST(FitRecorded, AstronautSequenceFitsAndHashesTheSameEverywhere) {
   const FitModel fm =
       buildFitModel(model, buildAuBasis(model, readTextFile(config + "candide3_aus.txt"), "a"),
                     parseLandmarkMap(model, readTextFile(config + "candide3_landmarks.txt"), "l"));
-  const auto seq =
-      readSequence(std::string(MIEN_SOURCE_DIR) + "/tests/data/landmarks/astronaut_640x480_30.txt");
+  const auto seq = testing::readRecordedLandmarks(std::string(MIEN_SOURCE_DIR) +
+                                                  "/tests/data/landmarks/astronaut_640x480_30.txt");
   ASSERT_EQ(seq.size(), 30u);
   const PinholeCamera camera{Q15_16(640.0), Q15_16(320.0), Q15_16(240.0)};
   Hasher hash;

@@ -27,6 +27,42 @@ fixed::Vec2<int64_t> eyeCentre(const Landmarks68& lm, int first) {
   return {roundDiv(x, 6), roundDiv(y, 6)};
 }
 
+// One bilinear sample at (x, y) in Q.32 pixels, times 2^16 (Q.16 grey).
+inline uint32_t bilinearQ16(const GreyView& frame, int64_t x, int64_t y) {
+  const int x0 = int(x >> 32), y0 = int(y >> 32);
+  const uint32_t fx = uint32_t(x >> 24) & 255, fy = uint32_t(y >> 24) & 255;
+  const uint8_t* r0 = frame.row(y0) + x0;
+  const uint8_t* r1 = r0 + frame.stride;
+  const uint32_t top = r0[0] * (256 - fx) + r0[1] * fx;
+  const uint32_t bottom = r1[0] * (256 - fx) + r1[1] * fx;
+  return top * (256 - fy) + bottom * fy;
+}
+
+// The n x n patch, each pixel the rounded mean of K x K bilinear samples at
+// ox + ax[ti] + bx[tj], oy + ay[ti] + by[tj] (sub-sample indices ti, tj).
+// K is a template argument so that the sample loops unroll and the mean is
+// a shift: (sum + 2^(s-1)) >> s with s = 16 + 2 log2 K.
+template <int K>
+void sampleGrid(const GreyView& frame, int n, const int64_t* ax, const int64_t* ay,
+                const int64_t* bx, const int64_t* by, int64_t ox, int64_t oy, uint8_t* out) {
+  constexpr int kShift = K == 1 ? 16 : 18;
+  for (int j = 0; j < n; ++j) {
+    int64_t rowX[K], rowY[K];
+    for (int sj = 0; sj < K; ++sj) {
+      rowX[sj] = ox + bx[j * K + sj];
+      rowY[sj] = oy + by[j * K + sj];
+    }
+    for (int i = 0; i < n; ++i) {
+      uint32_t sum = 0;  // Q.16 grey, at most 4 samples * 255 * 2^16 < 2^26
+      for (int sj = 0; sj < K; ++sj)
+        for (int si = 0; si < K; ++si)
+          sum += bilinearQ16(frame, rowX[sj] + ax[i * K + si], rowY[sj] + ay[i * K + si]);
+      const uint32_t v = (sum + (1u << (kShift - 1))) >> kShift;
+      out[j * n + i] = uint8_t(v > 255 ? 255 : v);
+    }
+  }
+}
+
 }  // namespace
 
 std::array<RegionSpec, kRegionCount> defaultRegions() {
@@ -156,28 +192,11 @@ bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec
     }
   }
 
-  const uint32_t kk = uint32_t(k * k);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      uint32_t sum = 0;  // Q.16 grey, at most kMaxSubsamples^2 (<= 16) samples * 255 * 2^16 < 2^28
-      for (int sj = 0; sj < k; ++sj) {
-        const int tj = j * k + sj;
-        for (int si = 0; si < k; ++si) {
-          const int ti = i * k + si;
-          const int64_t x = ox + ax[ti] + bx[tj], y = oy + ay[ti] + by[tj];
-          const int x0 = int(x >> 32), y0 = int(y >> 32);
-          const uint32_t fx = uint32_t(x >> 24) & 255, fy = uint32_t(y >> 24) & 255;
-          const uint8_t* r0 = frame.row(y0) + x0;
-          const uint8_t* r1 = frame.row(y0 + 1) + x0;
-          const uint32_t top = r0[0] * (256 - fx) + r0[1] * fx;
-          const uint32_t bottom = r1[0] * (256 - fx) + r1[1] * fx;
-          sum += top * (256 - fy) + bottom * fy;
-        }
-      }
-      const uint32_t v = (sum + (kk << 15)) / (kk << 16);
-      out[j * n + i] = uint8_t(v > 255 ? 255 : v);
-    }
-  }
+  static_assert(kMaxSubsamples == 2, "sampleGrid is instantiated for k = 1 and 2");
+  if (k == 1)
+    sampleGrid<1>(frame, n, ax.data(), ay.data(), bx.data(), by.data(), ox, oy, out.data());
+  else
+    sampleGrid<2>(frame, n, ax.data(), ay.data(), bx.data(), by.data(), ox, oy, out.data());
   return true;
 }
 

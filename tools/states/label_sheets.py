@@ -4,6 +4,7 @@ crops from the original images, and the CSV files the labels go into.
 
     label_sheets.py make --task mouth --data ../shared/data --build build/states --out build/states/sheets
     label_sheets.py make --task mouth --model config/states/state_model.bin ...   # second round
+    label_sheets.py make --task mouth --heldout ...   # every held-out image, for test truth
     label_sheets.py show --task mouth --labels tools/states/labels/mouth.csv --out build/states/check
 
 `make` picks the candidates of a task (the rare classes the datasets' own
@@ -24,7 +25,11 @@ tools/states/labels/<task>.csv in the codes of ../shared/data/labels/videos.csv:
 "?" is "not clear"; the training leaves those out. With --model, `make` picks
 the images (not yet hand-labelled for the task) that the model puts in a rare
 class: its false alarms and missed-by-the-teacher positives are what the next
-training most needs labelled. `show` draws a sheet of
+training most needs labelled. With --heldout, `make` takes every image of the
+held-out people (states_data.test_person) not yet hand-labelled for the task,
+in a fixed shuffled order and blind to any model, so that the test figures
+can be counted on hand labels alone; --train-sample N does the same for N
+random images of the training people. `show` draws a sheet of
 labelled tiles with their labels, for checking a sample by eye."""
 import argparse
 import csv
@@ -166,6 +171,23 @@ def model_candidates(task, data, build, model, tool):
     return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
 
 
+def census_candidates(task, data, build, heldout, n=None, seed=14):
+    """Images not hand-labelled for the task, blind to any model: with
+    heldout, every held-out person's image; otherwise a random sample of n
+    images of the training people (the datasets with identities)."""
+    rows = sd.image_list(data)
+    rec = sd.load_records(os.path.join(build, "images", "features.bin"))
+    items = np.asarray(rec[np.asarray(rec["aug"]) == 0]["item"])
+    hand = sd.hand_labels(data)
+    cols = TASKS[task][0]
+    sel = [int(i) for i in items
+           if rows[i][2] != "smiles" and sd.test_person(rows[i][3]) == heldout and
+           not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols)]
+    rng = np.random.default_rng(seed)
+    sel = [sel[i] for i in rng.permutation(len(sel))][:n]
+    return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
+
+
 def sheet(task, tiles, cols):
     _, (tw, th), _ = TASKS[task]
     rows = (len(tiles) + cols - 1) // cols
@@ -188,6 +210,9 @@ def main():
     ap.add_argument("--labels", help="show: the labels CSV")
     ap.add_argument("--per-sheet", type=int, default=30)
     ap.add_argument("--model", help="make: candidates from this model's rare-class answers")
+    ap.add_argument("--heldout", action="store_true", help="make: every held-out image not labelled yet")
+    ap.add_argument("--train-sample", type=int, metavar="N",
+                    help="make: N random images of the training people not labelled yet")
     ap.add_argument("--features-tool", default="build/release/tools/mien-states-features")
     ap.add_argument("--prefix", help="make: sheet name prefix (default: the task, or TASK_r2 with --model)")
     ap.add_argument("--sample", type=int, default=60, help="show: tiles drawn at random")
@@ -198,9 +223,12 @@ def main():
     if a.cmd == "make":
         if a.model:
             cands, rows = model_candidates(a.task, a.data, a.build, a.model, a.features_tool)
+        elif a.heldout or a.train_sample:
+            cands, rows = census_candidates(a.task, a.data, a.build, a.heldout, a.train_sample, 14 if a.heldout else 15)
         else:
             cands, rows = candidates(a.task, a.data, a.build)
-        prefix = a.prefix or (a.task + "_r2" if a.model else a.task)
+        prefix = a.prefix or (a.task + "_r2" if a.model else a.task + "_ho" if a.heldout else
+                              a.task + "_ts" if a.train_sample else a.task)
         n_sheets = (len(cands) + a.per_sheet - 1) // a.per_sheet
         for s in range(n_sheets):
             part = cands[s * a.per_sheet:(s + 1) * a.per_sheet]

@@ -60,7 +60,14 @@ def hand_labels(data, labels_dir=LABELS_DIR):
     """Hand labels of the shared images: path relative to faces/ -> dict of
     codes (strings; '?' = unclear). From ../shared/data/labels/expressions.csv
     and the project's own tools/states/labels/*.csv (label_sheets.py). Where
-    two files disagree on a code, it becomes '?'."""
+    two files disagree on a code, it becomes '?'.
+
+    Mouth shape of smiles: the shared clip labels (labels/videos.csv) count
+    most smiles as stretched (24 of their 32 smiles are shp 1, 3 are 0),
+    while the project's label guide said a plain smile is shp 0. The two
+    definitions differ there, so a project label "smile, shape normal"
+    (emo 1, shp 0) is read as shape unclear ('?'): such images keep the
+    teacher's mouth-width label and do not count in the shape figures."""
     out = {}
 
     def add(name, row):
@@ -76,6 +83,8 @@ def hand_labels(data, labels_dir=LABELS_DIR):
         for name in sorted(os.listdir(labels_dir)):
             if name.endswith(".csv"):
                 for r in _read_csv(os.path.join(labels_dir, name)):
+                    if (r.get("emo") or "").strip() == "1" and (r.get("shp") or "").strip() == "0":
+                        r = dict(r, shp="?")
                     add(r["file"], r)
     return out
 

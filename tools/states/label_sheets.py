@@ -53,17 +53,6 @@ TASKS = {  # columns, tile size (w, h), crop size in interocular units (w, h)
 RARE = ["sadness", "anger", "disgust", "contempt", "fear"]
 
 
-def load_landmarks(build):
-    out = {}
-    with open(os.path.join(build, "images", "landmarks.csv")) as f:
-        for line in f:
-            v = line.strip().split(",")
-            if v[1] != "1":
-                continue
-            out[int(v[0])] = (float(v[2]), np.array(v[3:], dtype=np.float64).reshape(68, 2))
-    return out
-
-
 def load_image(path, scale):
     """The image as mien-states-features saw it: upscaled when small, then its
     border repeated by a fifth of the width on every side."""
@@ -217,7 +206,7 @@ def main():
     ap.add_argument("--prefix", help="make: sheet name prefix (default: the task, or TASK_r2 with --model)")
     ap.add_argument("--sample", type=int, default=60, help="show: tiles drawn at random")
     a = ap.parse_args()
-    lms = load_landmarks(a.build)
+    lms = sd.load_landmarks(a.build)
     os.makedirs(a.out, exist_ok=True)
     cols = 6 if a.task != "face" else 8
     if a.cmd == "make":

@@ -23,6 +23,20 @@ def load_records(path):
     return np.memmap(path, dtype=RECORD, mode="r")
 
 
+def load_landmarks(build):
+    """item -> (scale, 68x2 landmarks) of mien-states-features' landmarks.csv,
+    in the frame the extractor saw (upscaled by scale, then padded by a fifth
+    of the scaled width on every side)."""
+    out = {}
+    with open(os.path.join(build, "images", "landmarks.csv")) as f:
+        for line in f:
+            v = line.strip().split(",")
+            if v[1] != "1":
+                continue
+            out[int(v[0])] = (float(v[2]), np.array(v[3:], dtype=np.float64).reshape(68, 2))
+    return out
+
+
 def image_list(data):
     """Every image the training may use, in mien-states-features' list order:
     (path, tight crop?, dataset, person, source label)."""

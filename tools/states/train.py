@@ -27,6 +27,7 @@ from sklearn.svm import LinearSVC
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import states_data as sd  # noqa: E402
+import warp_faces  # noqa: E402
 
 G = {n: i for i, n in enumerate(sd.GEO)}
 # Feature scaling for the solver (folded back into the integer weights):
@@ -288,6 +289,36 @@ def predict_from_scores(sc, name, classes, left_eye=False):
     return np.array(classes)[np.argmax(p, axis=1)]
 
 
+def synthetic_smirks(a, tool_key, listing):
+    """Face-region features and asymmetry labels of the synthetic smirks
+    (warp_faces.py) of training people's faces, made and extracted once per
+    extractor, image list, warp code and count."""
+    if a.smirks <= 0:
+        return np.zeros((0, 2124 + 12), dtype=np.float32), np.zeros(0, dtype=int)
+    import hashlib
+    out = os.path.join(a.build, "smirks")
+    feat_dir = os.path.join(out, "records")
+    key = hashlib.sha1((tool_key + listing + open(warp_faces.__file__).read() +
+                        f"{a.smirks} {a.seed} {a.augment}").encode()).hexdigest()
+    key_path = os.path.join(out, "key.sha1")
+    if not (os.path.exists(key_path) and open(key_path).read() == key):
+        log(f"[1/5] synthetic smirks (warp_faces.py): at most {a.smirks} from training people's neutral faces")
+        made = warp_faces.make_smirks(a.data, a.build, out, a.smirks, log=log)
+        os.makedirs(feat_dir, exist_ok=True)
+        subprocess.run([a.features_tool, "images", os.path.join(out, "list.txt"), feat_dir, "--augment",
+                        str(a.augment), "--seed", str(a.seed)], check=True)
+        open(key_path, "w").write(key)
+        log(f"      {len(made)} smirk images")
+    srec = sd.load_records(os.path.join(feat_dir, "features.bin"))
+    with open(os.path.join(out, "labels.csv")) as f:
+        lab = np.array([int(line.split(",")[2]) for line in list(f)[1:]])
+    y = lab[np.asarray(srec["item"])]
+    y = np.where(np.asarray(srec["mirrored"]) > 0, -y, y)
+    ok = (np.asarray(srec["valid"]) & sd.REGION_BIT["face"]) > 0
+    log(f"      {int(ok.sum())} smirk records (asymmetry -1: {int(np.sum(y[ok] == -1))}, 1: {int(np.sum(y[ok] == 1))})")
+    return features(srec[ok], "face"), y[ok].astype(int)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", default="../shared/data")
@@ -298,6 +329,8 @@ def main():
     ap.add_argument("--cap", type=int, default=12000, help="training samples per class at most")
     ap.add_argument("--C", type=float, default=0.02)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--smirks", type=int, default=2000,
+                    help="synthetic smirks for the asymmetry classifier at most (warp_faces.py; 0: none)")
     a = ap.parse_args()
     rng = np.random.default_rng(a.seed)
     t0 = time.time()
@@ -330,6 +363,7 @@ def main():
     # Person-level split; the smile set has no identities, so it only trains.
     test = np.array([sd.test_person(p) for p in person]) & (dataset != "smiles")
     log(f"      {len(rec)} records, {len(set(person[test]))} held-out people, {time.time() - t0:.0f} s")
+    smirk_x, smirk_y = synthetic_smirks(a, tool_key, listing)
 
     log("[2/5] labels (dataset labels, hand labels, geometric teacher)")
     hand = sd.hand_labels(a.data)
@@ -338,10 +372,13 @@ def main():
     models, manifest = {}, dict(data=a.data, images=len(rows), records=int(len(rec)), augment=a.augment,
                                split="person-level: crc32(person) % 5 == 0 held out; smiles set train only",
                                solver=f"LinearSVC (liblinear) C={a.C} (per classifier: {SVM_C}), class_weight=balanced",
-                               hand_labelled_images=len(hand), classifiers={})
+                               hand_labelled_images=len(hand),
+                               synthetic_smirk_records=int(len(smirk_y)), classifiers={})
     for cid, name, region, classes in CLASSIFIERS:
         t1 = time.time()
         x, y, idx = samples(rec, labels, name, region, ~test)
+        if name == "asymmetry" and len(smirk_y):
+            x, y = np.concatenate([x, smirk_x]), np.concatenate([y, smirk_y])
         keep = cap_per_class(y, a.cap, rng)
         x, y = x[keep], y[keep]
         log(f"[3/5] {name}: {len(y)} training samples " +

@@ -14,6 +14,8 @@ packages=(
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  # the face-state tools' convention tests (tests/tools)
+  python3-numpy python3-scipy python3-pil
 )
 # Cross-building the core for aarch64 and running it under qemu only makes
 # sense on a machine that is not already aarch64.

@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Checks of the face-state training tools' conventions that a wrong sign or
+a wrong merge would silently break (tools/states/): the synthetic smirk
+raises the corner its label names, in image terms; hand labels that
+disagree become unclear; a project label "smile, shape normal" is read as
+shape unclear. Exits 77 when numpy, scipy or Pillow are missing."""
+import os
+import sys
+import tempfile
+
+try:
+    import numpy as np
+    import scipy  # noqa: F401
+    import PIL  # noqa: F401
+except ImportError as e:
+    print(f"skipped: {e} (apt-get install python3-numpy python3-scipy python3-pil)")
+    sys.exit(77)
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "states"))
+import states_data as sd  # noqa: E402
+import warp_faces  # noqa: E402
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def face_landmarks(roll_deg=0.0):
+    """68 landmarks of a level face 100 px between the eye centres, centred at
+    (200, 200), rolled by roll_deg; only eyes (36-47) and corners (48, 54)
+    matter to smirk()."""
+    lm = np.zeros((68, 2))
+    lm[36:42] = (150, 170)
+    lm[42:48] = (250, 170)
+    lm[48] = (165, 260)
+    lm[54] = (235, 260)
+    a = np.radians(roll_deg)
+    r = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    return (lm - 200) @ r.T + 200
+
+
+def dot_centre(img):
+    ys, xs = np.nonzero(img > 128)
+    return np.array([xs.mean(), ys.mean()])
+
+
+def test_smirk():
+    for roll in (0.0, 20.0):
+        lm = face_landmarks(roll)
+        seen = set()
+        for seed in range(12):
+            for k, corner in ((48, "image-left"), (54, "image-right")):
+                img = np.zeros((400, 400))
+                x, y = np.round(lm[k]).astype(int)
+                img[y - 2:y + 3, x - 2:x + 3] = 255
+                warped, label = warp_faces.smirk(img, lm, np.random.default_rng(seed))
+                moved = dot_centre(warped) - dot_centre(img)
+                ax = (lm[45] - lm[36]) / np.linalg.norm(lm[45] - lm[36])
+                up = np.array([ax[1], -ax[0]])
+                rise = float(moved @ up)
+                raised = rise > 3  # px; 0.07 D = 7 px at least
+                expected = -1 if k == 48 else 1
+                if raised:
+                    seen.add(label)
+                    check(label == expected, f"roll {roll}: {corner} corner raised {rise:.1f} px -> label {label}")
+                else:
+                    check(label != expected, f"roll {roll}: {corner} corner not raised -> label is the other side")
+        check(seen == {-1, 1}, f"roll {roll}: both sides are made ({sorted(seen)})")
+
+
+def test_hand_labels():
+    with tempfile.TemporaryDirectory() as d:
+        os.makedirs(os.path.join(d, "data", "labels"))
+        with open(os.path.join(d, "data", "labels", "expressions.csv"), "w") as f:
+            f.write("# shared\nfile,emo,fr\nA_0001.jpg,-1,1\n")
+        labels = os.path.join(d, "labels")
+        os.makedirs(labels)
+        with open(os.path.join(labels, "mouth.csv"), "w") as f:
+            f.write("# ours\nfile,emo,shp\nexpressions/A_0001.jpg,-1,0\nexpressions/B_0001.jpg,1,0\n"
+                    "expressions/C_0001.jpg,1,1\nexpressions/D_0001.jpg,0,0\n")
+        with open(os.path.join(labels, "more.csv"), "w") as f:
+            f.write("file,emo\nexpressions/D_0001.jpg,1\n")
+        h = sd.hand_labels(os.path.join(d, "data"), labels)
+        check(h["expressions/A_0001.jpg"] == {"emo": "-1", "fr": "1", "shp": "0"}, f"agreeing files merge: {h['expressions/A_0001.jpg']}")
+        check(h["expressions/B_0001.jpg"]["shp"] == "?", "smile with shape normal reads as shape unclear")
+        check(h["expressions/C_0001.jpg"]["shp"] == "1", "smile with shape stretched is kept")
+        check(h["expressions/D_0001.jpg"]["emo"] == "?", "two files disagreeing give unclear")
+        check(h["expressions/D_0001.jpg"]["shp"] == "0", "a neutral mouth keeps its shape")
+
+
+test_smirk()
+test_hand_labels()
+if failures:
+    print(f"{len(failures)} failed")
+    sys.exit(1)
+print("all passed")

@@ -45,6 +45,11 @@ CLASSIFIERS = [  # id, name, region, classes (state values)
 # hand labels (cross_validate.py) chose another than --C: eye closed 0.719
 # balanced at C 0.02, 0.777 at 0.08, 0.800 at 0.3, 0.802 at 1.
 SVM_C = {"eye_closed": 0.3}
+# Weight of a synthetic smirk record against a real one in the asymmetry
+# classifier, chosen the same way (4 person-level folds of the training
+# people, their 471 hand labels, 15 asymmetric): balanced accuracy 0.375
+# without smirks, 0.567 at weight 0.1, 0.675 at 0.3, 0.542 at 1.
+SMIRK_WEIGHT = 0.3
 REGION_ID = {"face": 0, "brows": 1, "eye_right": 2, "eye_left": 3, "mouth": 4}
 # Region layout: must equal states::defaultRegions() (the extractor used it).
 REGIONS = [  # region, anchor, size, grid, centreA, centreB, side, mirrored
@@ -371,24 +376,37 @@ def main():
 
     models, manifest = {}, dict(data=a.data, images=len(rows), records=int(len(rec)), augment=a.augment,
                                split="person-level: crc32(person) % 5 == 0 held out; smiles set train only",
-                               solver=f"LinearSVC (liblinear) C={a.C} (per classifier: {SVM_C}), class_weight=balanced",
+                               solver=f"LinearSVC (liblinear) C={a.C} (per classifier: {SVM_C}), class_weight=balanced; "
+                               f"synthetic smirks weighted {SMIRK_WEIGHT}",
                                hand_labelled_images=len(hand),
                                synthetic_smirk_records=int(len(smirk_y)), classifiers={})
     for cid, name, region, classes in CLASSIFIERS:
         t1 = time.time()
         x, y, idx = samples(rec, labels, name, region, ~test)
+        weight = None
         if name == "asymmetry" and len(smirk_y):
+            weight = np.concatenate([np.ones(len(y)), np.full(len(smirk_y), SMIRK_WEIGHT)])
             x, y = np.concatenate([x, smirk_x]), np.concatenate([y, smirk_y])
         keep = cap_per_class(y, a.cap, rng)
         x, y = x[keep], y[keep]
+        weight = None if weight is None else weight[keep]
         log(f"[3/5] {name}: {len(y)} training samples " +
             ", ".join(f"{c}: {int((y == c).sum())}" for c in classes))
         svms = []
         binary = len(classes) == 2
         for c in ([1] if binary else classes):
             pos = y == c
-            clf = LinearSVC(C=SVM_C.get(name, a.C), class_weight="balanced", max_iter=3000, dual=False)
-            clf.fit(x, pos)
+            if weight is None:
+                clf = LinearSVC(C=SVM_C.get(name, a.C), class_weight="balanced", max_iter=3000, dual=False)
+                clf.fit(x, pos)
+            else:
+                # Balanced as class_weight="balanced" is, but by the sums of
+                # the sample weights (equal to it when every weight is 1).
+                w = weight.copy()
+                w[pos] *= 0.5 * len(y) / w[pos].sum()
+                w[~pos] *= 0.5 * len(y) / w[~pos].sum()
+                clf = LinearSVC(C=SVM_C.get(name, a.C), max_iter=3000, dual=False)
+                clf.fit(x, pos, sample_weight=w)
             s = clf.decision_function(x)
             phi, psi = fit_calibration(s, pos)
             svms.append(quantise(clf.coef_[0], clf.intercept_[0], phi, psi, x.shape[1] - 12))

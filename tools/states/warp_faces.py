@@ -14,7 +14,7 @@ geometric measures come from the warped pixels, not from the warp.
 Labels in image terms: the image-left corner (landmark 48) raised is
 asymmetry -1, the image-right corner (54) is +1; mirrored records flip it.
 
-    warp_faces.py --data ../shared/data --build build/states --out build/states/warped [--count 2000]
+    warp_faces.py --data ../shared/data --build build/states --out build/states/smirks [--count 2000]
 
 (train.py calls make_smirks itself.)"""
 import argparse
@@ -102,7 +102,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--build", default="build/states")
-    ap.add_argument("--out", default="build/states/warped")
+    ap.add_argument("--out", default="build/states/smirks")
     ap.add_argument("--count", type=int, default=2000)
     a = ap.parse_args()
     print(f"{len(make_smirks(a.data, a.build, a.out, a.count))} smirks in {a.out}")

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <set>
 
 #include "states/state_recogniser.h"
 #include "unit/core/test_states_face.h"
@@ -167,6 +168,136 @@ TEST(StatesRecogniser, NoHeapPerFrame) {
     // landmarksAt itself allocates nothing either (std::array only).
     EXPECT_EQ(gAllocations.load(), before) << int(mode);
   }
+}
+
+// The whole state stage (patches, LBP, SVMs, calibration, MAP, templates) on
+// a sequence built with integer arithmetic only (Pythagorean-triple rolls,
+// an integer texture, pseudo-random integer weights), hashed: the aarch64
+// build runs this under qemu and must give the value recorded on x86-64.
+struct IntPose {
+  int cx, cy, d, c, s, h;  // eye midpoint and interocular pixels; roll cos = c/h, sin = s/h
+};
+
+// Face point a (1/256 interocular units) -> pixel, Q16.16 raw, exact integers.
+fixed::Vec2<fixed::Q15_16> intPixel(const IntPose& p, int64_t ax, int64_t ay) {
+  const int64_t den = int64_t(256) * p.h;
+  const int64_t x = (int64_t(p.cx) << 16) + ((p.c * ax - p.s * ay) * p.d << 16) / den;
+  const int64_t y = (int64_t(p.cy) << 16) + ((p.s * ax + p.c * ay) * p.d << 16) / den;
+  return {fixed::Q15_16::fromRaw(int32_t(x)), fixed::Q15_16::fromRaw(int32_t(y))};
+}
+
+struct IntFrame {
+  std::vector<uint8_t> px;
+  Landmarks68 lm;
+};
+
+IntFrame intFrame(const IntPose& p, bool leftEyeClosed, bool smile) {
+  constexpr int W = 320, H = 240;
+  std::array<std::array<int64_t, 2>, kLandmarks> f{};
+  const auto canon = canonicalFace();
+  for (int i = 0; i < kLandmarks; ++i)
+    f[size_t(i)] = {std::lround(canon[size_t(i)].x * 256), std::lround(canon[size_t(i)].y * 256)};
+  if (leftEyeClosed)
+    for (int i : {43, 44, 46, 47}) f[size_t(i)][1] = 0;
+  if (smile) {
+    f[48][1] -= 30;
+    f[54][1] -= 30;
+  }
+  IntFrame out;
+  for (int i = 0; i < kLandmarks; ++i)
+    out.lm[size_t(i)] = intPixel(p, f[size_t(i)][0], f[size_t(i)][1]);
+  out.px.resize(size_t(W) * H);
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      // Face coordinates in 1/256 interocular units (inverse rotation).
+      const int64_t dx = x - p.cx, dy = y - p.cy, den = int64_t(p.d) * p.h;
+      const int64_t a = (p.c * dx + p.s * dy) * 256 / den, b = (-p.s * dx + p.c * dy) * 256 / den;
+      int v = int(96 + ((a * a / 64 + 3 * b + (a ^ b)) & 63));
+      const bool eye =
+          (a - 128) * (a - 128) / 4 + b * b < 1600 || (a + 128) * (a + 128) / 4 + b * b < 1600;
+      if (eye) v = (leftEyeClosed && a > 0) ? 150 : 40;
+      if ((a * a) / 9 + (b - 256) * (b - 256) < (smile ? 1200 : 700)) v = 60;
+      out.px[size_t(y) * W + x] = uint8_t(v);
+    }
+  }
+  return out;
+}
+
+StateModel pseudoRandomModel(uint32_t seed) {
+  uint32_t r = seed;
+  auto next = [&r] {
+    r ^= r << 13;
+    r ^= r >> 17;
+    r ^= r << 5;
+    return r;
+  };
+  StateModel m;
+  for (int c = 0; c < kClassifierCount; ++c) {
+    ClassifierModel& cm = m.classifiers[size_t(c)];
+    cm.id = Classifier(c);
+    cm.classCount = classifierClassCount(cm.id);
+    cm.svms.resize(cm.classCount == 2 ? 1 : size_t(cm.classCount));
+    const int n = featureCount(m.region(classifierRegion(cm.id)));
+    for (LinearSvm& svm : cm.svms) {
+      svm.weights.resize(size_t(n));
+      for (int i = 0; i < n; ++i)
+        svm.weights[size_t(i)] =
+            i < n - kGeoCount ? int16_t(int(next() % 17) - 8) : int16_t(int(next() % 65) - 32);
+      svm.bias = int32_t(next() % 2001) - 1000;
+      svm.calibration = {int32_t(8000 + next() % 8000), int32_t(next() % (1 << 25)) - (1 << 24)};
+    }
+  }
+  // The eye classifier reads the eye aspect ratio as in handModel(), so that
+  // the closed-eye frames change a state.
+  m.classifiers[size_t(Classifier::Eye)] = handModel().classifiers[size_t(Classifier::Eye)];
+  return m;
+}
+
+TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
+  const IntPose poses[] = {{160, 100, 60, 1, 0, 1},   {163, 102, 62, 24, 7, 25},
+                           {158, 99, 58, 12, -5, 13}, {160, 101, 66, 4, 3, 5},
+                           {160, 100, 60, 1, 0, 1},   {150, 96, 54, 24, -7, 25}};
+  StateOptions opt{StateMode::Templates};
+  opt.templateAddProbability = ProbQ(0.7);
+  StateRecogniser rec(pseudoRandomModel(2463534242u), opt);
+  uint64_t h = 14695981039346656037ull;
+  auto add = [&h](int64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= uint64_t(v >> (8 * i)) & 0xff;
+      h *= 1099511628211ull;
+    }
+  };
+  std::set<uint32_t> stateWords;
+  for (int k = 0; k < 36; ++k) {
+    const IntFrame f = intFrame(poses[k % 6], k % 5 == 2, k % 7 >= 4);
+    const StateOutput o = rec.process(GreyView{f.px.data(), 320, 240, 320}, f.lm);
+    const FaceStates& st = o.states;
+    const uint32_t word = uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |
+                          uint32_t(st.eyeClosedRight) << 2 |
+                          uint32_t(int(st.mouthEmotion) + 1) << 3 |
+                          uint32_t(int(st.mouthShape) + 1) << 5 | uint32_t(st.mouthClosed) << 7 |
+                          uint32_t(int(st.asymmetry) + 1) << 8;
+    stateWords.insert(word);
+    add(word);
+    add(o.validMask);
+    add(o.templateMask);
+    for (const auto& p : o.probs)
+      for (ProbQ q : p) add(q.raw());
+  }
+  const TemplateStats& t = rec.templateStats();
+  add(int64_t(t.hits));
+  add(int64_t(t.misses));
+  add(int64_t(t.added));
+  add(int64_t(t.evicted));
+  std::printf("state-stage hash: 0x%016llx (%zu state words, templates %llu hits %llu misses)\n",
+              (unsigned long long)h, stateWords.size(), (unsigned long long)t.hits,
+              (unsigned long long)t.misses);
+  // The sequence exercises what it hashes: several state combinations, and
+  // patches answered both by templates and by the classifiers.
+  EXPECT_GE(stateWords.size(), 2u);
+  EXPECT_GT(t.hits, 0u);
+  EXPECT_GT(t.misses, 0u);
+  EXPECT_EQ(h, 0x17d11f9fcab39e38ull) << std::hex << "got 0x" << h;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "states/state_model.h"
+#include "unit/core/test_states_models.h"
 #include "wire/packet.h"
 
 namespace mien::states {
@@ -19,21 +20,12 @@ namespace {
 StateModel randomModel(uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> w(-32767, 32767), b(-1000000, 1000000);
-  StateModel m;
-  for (int c = 0; c < kClassifierCount; ++c) {
-    ClassifierModel& cm = m.classifiers[size_t(c)];
-    cm.id = Classifier(c);
-    cm.classCount = classifierClassCount(cm.id);
-    cm.svms.resize(cm.classCount == 2 ? 1 : size_t(cm.classCount));
-    for (LinearSvm& s : cm.svms) {
-      s.bias = b(rng);
-      s.weightShift = int8_t(10 + c);
-      s.calibration = {w(rng), b(rng)};
-      s.weights.resize(size_t(featureCount(m.region(classifierRegion(cm.id)))));
-      for (int16_t& x : s.weights) x = int16_t(w(rng));
-    }
-  }
-  return m;
+  return makeModel([&](LinearSvm& s, const ClassifierModel& cm, size_t, int) {
+    s.bias = b(rng);
+    s.weightShift = int8_t(10 + int(cm.id));
+    s.calibration = {w(rng), b(rng)};
+    for (int16_t& x : s.weights) x = int16_t(w(rng));
+  });
 }
 
 bool sameModel(const StateModel& a, const StateModel& b) {

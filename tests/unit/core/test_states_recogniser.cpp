@@ -11,6 +11,7 @@
 
 #include "states/state_recogniser.h"
 #include "unit/core/test_states_face.h"
+#include "unit/core/test_states_models.h"
 
 // Counts allocations so that a test can check that process() makes none.
 #include "unit/core/allocation_counter.h"
@@ -22,21 +23,11 @@ namespace {
 // real score of (0.2 - EAR) * 256 * 256 / 2^8; slope 1/16 per unit. Other
 // classifiers: no weights, bias towards their neutral class.
 StateModel handModel() {
-  StateModel m;
-  for (int c = 0; c < kClassifierCount; ++c) {
-    ClassifierModel& cm = m.classifiers[size_t(c)];
-    cm.id = Classifier(c);
-    cm.classCount = classifierClassCount(cm.id);
-    cm.svms.resize(cm.classCount == 2 ? 1 : size_t(cm.classCount));
-    const int n = featureCount(m.region(classifierRegion(cm.id)));
-    for (size_t s = 0; s < cm.svms.size(); ++s) {
-      LinearSvm& svm = cm.svms[s];
-      svm.weights.assign(size_t(n), 0);
-      svm.calibration = {1 << 20, 0};  // z = score / 16
-      // Binary: class 1 unlikely; tristate: class 0 (index 1) likely.
-      svm.bias = (cm.classCount == 2 || s != 1) ? -16 * 256 * 4 : 16 * 256 * 4;
-    }
-  }
+  StateModel m = makeModel([](LinearSvm& svm, const ClassifierModel& cm, size_t s, int) {
+    svm.calibration = {1 << 20, 0};  // z = score / 16
+    // Binary: class 1 unlikely; tristate: class 0 (index 1) likely.
+    svm.bias = (cm.classCount == 2 || s != 1) ? -16 * 256 * 4 : 16 * 256 * 4;
+  });
   LinearSvm& eye = m.classifiers[size_t(Classifier::Eye)].svms[0];
   const int n = featureCount(m.region(Region::EyeRight));
   eye.weights[size_t(n - kGeoCount + int(Geo::EyeAspectRight))] = -256;
@@ -231,22 +222,13 @@ StateModel pseudoRandomModel(uint32_t seed) {
     r ^= r << 5;
     return r;
   };
-  StateModel m;
-  for (int c = 0; c < kClassifierCount; ++c) {
-    ClassifierModel& cm = m.classifiers[size_t(c)];
-    cm.id = Classifier(c);
-    cm.classCount = classifierClassCount(cm.id);
-    cm.svms.resize(cm.classCount == 2 ? 1 : size_t(cm.classCount));
-    const int n = featureCount(m.region(classifierRegion(cm.id)));
-    for (LinearSvm& svm : cm.svms) {
-      svm.weights.resize(size_t(n));
-      for (int i = 0; i < n; ++i)
-        svm.weights[size_t(i)] =
-            i < n - kGeoCount ? int16_t(int(next() % 17) - 8) : int16_t(int(next() % 65) - 32);
-      svm.bias = int32_t(next() % 2001) - 1000;
-      svm.calibration = {int32_t(8000 + next() % 8000), int32_t(next() % (1 << 25)) - (1 << 24)};
-    }
-  }
+  StateModel m = makeModel([&next](LinearSvm& svm, const ClassifierModel&, size_t, int n) {
+    for (int i = 0; i < n; ++i)
+      svm.weights[size_t(i)] =
+          i < n - kGeoCount ? int16_t(int(next() % 17) - 8) : int16_t(int(next() % 65) - 32);
+    svm.bias = int32_t(next() % 2001) - 1000;
+    svm.calibration = {int32_t(8000 + next() % 8000), int32_t(next() % (1 << 25)) - (1 << 24)};
+  });
   // The eye classifier reads the eye aspect ratio as in handModel(), so that
   // the closed-eye frames change a state.
   m.classifiers[size_t(Classifier::Eye)] = handModel().classifiers[size_t(Classifier::Eye)];

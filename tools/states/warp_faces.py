@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Synthetic one-sided smirks for the asymmetry classifier, which has too few
-real positives to learn from (random web faces are 0.1-1 % asymmetric by hand
-count, and the geometric teacher's askew mouths were 92-100 % wrong).
+real positives to learn from (2 of 1014 random held-out web faces were
+asymmetric by hand count, and the geometric teacher's askew mouths were
+92-100 % wrong).
 
 From neutral, closed-mouth, level, frontal faces of the TRAINING people only
 (never the held-out fifth), one mouth corner is pulled up by 0.07-0.13

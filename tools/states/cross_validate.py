@@ -29,6 +29,7 @@ def main():
     ap.add_argument("--geo", default="1")
     ap.add_argument("--folds", type=int, default=4)
     ap.add_argument("--cap", type=int, default=6000, help="training samples per class at most")
+    ap.add_argument("--mp-measures", default="", help="as train.py's (MediaPipe eye teacher)")
     a = ap.parse_args()
     rows = sd.image_list(a.data)
     rec = sd.load_records(os.path.join(a.build, "images", "features.bin"))
@@ -36,7 +37,7 @@ def main():
     person = np.array([rows[i][3] for i in items])
     dataset = np.array([rows[i][2] for i in items])
     held_out = np.array([sd.test_person(p) for p in person]) & (dataset != "smiles")
-    labels, looked = T.teacher_labels(rows, rec, sd.hand_labels(a.data))
+    labels, looked = T.teacher_labels(rows, rec, sd.hand_labels(a.data), sd.mediapipe_eyes(a.mp_measures))
     # Folds by person, independent of the held-out split's hash bucket.
     fold = np.array([zlib.crc32(p.encode()) // 5 % a.folds for p in person])
     first = np.asarray(rec["aug"]) == 0

@@ -37,6 +37,20 @@ def load_landmarks(build):
     return out
 
 
+def mediapipe_eyes(path):
+    """Image name (below faces/) -> (EAR of the image-left eye, of the
+    image-right eye) from mediapipe_baseline.py's measures CSV, for the
+    images where the mesh found a face; {} when the file is absent."""
+    if not path or not os.path.exists(path):
+        return {}
+    out = {}
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            if r["found"] == "1" and r["set"] != "clip":
+                out[r["key"]] = (float(r["ear_il"]), float(r["ear_ir"]))
+    return out
+
+
 def image_list(data):
     """Every image the training may use, in mien-states-features' list order:
     (path, tight crop?, dataset, person, source label)."""

@@ -64,9 +64,25 @@ def log(msg):
 
 # ---- labels -----------------------------------------------------------------
 
-def teacher_labels(rows, rec, hand):
+# Eye teacher from MediaPipe's face mesh where it found the face (--mp-
+# measures; its eyelids are far better than dlib's six eye points): closed
+# below this eye aspect ratio, open above the second. Chosen by person-level
+# CV on the training people's hand labels (cross_validate.py --mp-measures):
+# balanced 0.873 with dlib's EAR alone; with the mesh's, 0.916 / 0.915 /
+# 0.904 / 0.880 at closed < 0.08 / 0.10 / 0.12 / 0.15 (open > 0.22; > 0.20
+# 0.903, > 0.25 0.889), a smiling face's low EAR counted as closed (dropping
+# those, as the dlib teacher must, 0.902 at 0.12). Not in the committed
+# model: on the held-out census it raised eye closure from 79.6 to 87.3 %
+# balanced, but on the clips it closed one person's left eye (d20) in every
+# frame; see docs/state-model.md.
+MP_EAR_CLOSED, MP_EAR_OPEN = 0.10, 0.22
+
+
+def teacher_labels(rows, rec, hand, mp_eyes=None):
     """Per record and classifier: state value or None (not used). The teacher
-    takes only the clear cases; thresholds in interocular units."""
+    takes only the clear cases; thresholds in interocular units. mp_eyes
+    (states_data.mediapipe_eyes) replaces dlib's eye aspect ratio where the
+    mesh found the face."""
     n = len(rec)
     items = np.asarray(rec["item"])
     geo = np.asarray(rec["geo"], dtype=np.float64) / 256
@@ -90,6 +106,16 @@ def teacher_labels(rows, rec, hand):
     smiling = np.isin(src, ["smile", "happiness", "happy"])
     for k in ("eye_right", "eye_left"):
         L[k][smiling & (L[k] == 1)] = np.nan
+    if mp_eyes:
+        # Record eye_right is the person's right eye = the image's left one,
+        # swapped on mirrored records.
+        for r, i in enumerate(items):
+            m = mp_eyes.get(sd.rel_name(rows[i][0]))
+            if m is None:
+                continue
+            for k, e in (("eye_right", m[1] if mirrored[r] else m[0]), ("eye_left", m[0] if mirrored[r] else m[1])):
+                L[k][r] = 0 if e > MP_EAR_OPEN else 1 if e < MP_EAR_CLOSED else np.nan
+    for k in ("eye_right", "eye_left"):
         L[k][(ds == "yale") & (src == "sleepy")] = 1
         L[k][(ds == "yale") & (src == "wink")] = np.nan  # which eye is not said
 
@@ -334,6 +360,9 @@ def main():
     ap.add_argument("--cap", type=int, default=12000, help="training samples per class at most")
     ap.add_argument("--C", type=float, default=0.02)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--mp-measures", default="",
+                    help="MediaPipe measures of every image (mediapipe_baseline.py measure --images all) "
+                         "as the eye teacher; the committed model does not use them (docs/state-model.md)")
     ap.add_argument("--smirks", type=int, default=2000,
                     help="synthetic smirks for the asymmetry classifier at most (warp_faces.py; 0: none)")
     a = ap.parse_args()
@@ -372,13 +401,20 @@ def main():
 
     log("[2/5] labels (dataset labels, hand labels, geometric teacher)")
     hand = sd.hand_labels(a.data)
-    labels, looked = teacher_labels(rows, rec, hand)
+    mp_eyes = sd.mediapipe_eyes(a.mp_measures)
+    if mp_eyes:
+        log(f"      eye teacher: MediaPipe's eye aspect ratio on {len(mp_eyes)} images ({a.mp_measures})")
+    elif a.mp_measures:
+        sys.exit(f"train.py: no MediaPipe measures in {a.mp_measures} (mediapipe_baseline.py measure --images all)")
+    labels, looked = teacher_labels(rows, rec, hand, mp_eyes)
 
     models, manifest = {}, dict(data=a.data, images=len(rows), records=int(len(rec)), augment=a.augment,
                                split="person-level: crc32(person) % 5 == 0 held out; smiles set train only",
                                solver=f"LinearSVC (liblinear) C={a.C} (per classifier: {SVM_C}), class_weight=balanced; "
                                f"synthetic smirks weighted {SMIRK_WEIGHT}",
                                hand_labelled_images=len(hand),
+                               eye_teacher=(f"MediaPipe EAR < {MP_EAR_CLOSED} closed, > {MP_EAR_OPEN} open on "
+                                            f"{len(mp_eyes)} images, dlib EAR elsewhere") if mp_eyes else "dlib EAR",
                                synthetic_smirk_records=int(len(smirk_y)), classifiers={})
     for cid, name, region, classes in CLASSIFIERS:
         t1 = time.time()

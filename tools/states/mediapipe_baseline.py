@@ -436,16 +436,8 @@ def table(title, items, out):
                    f"{100 * np.mean(list(recalls.values())):.1f} % | {rare_txt} | {', '.join(aucs)} | {ob_txt} | {cm} |")
 
 
-def load_measures(path):
-    out = {}
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            out[r["key"]] = {k: float(r[k]) for k in MEASURES} if r["found"] == "1" else None
-    return out
-
-
 def cmd_report(a):
-    meas = load_measures(a.measures)
+    meas = sd.load_mediapipe_measures(a.measures)
     clips = clip_labels(a.data)
     images, used = image_labels(a.data, a.labels_dir)
     yale = heldout_persons(a.data)

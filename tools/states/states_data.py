@@ -37,18 +37,26 @@ def load_landmarks(build):
     return out
 
 
-def mediapipe_eyes(path):
-    """Image name (below faces/) -> (EAR of the image-left eye, of the
-    image-right eye) from mediapipe_baseline.py's measures CSV, for the
-    images where the mesh found a face; {} when the file is absent."""
-    if not path or not os.path.exists(path):
-        return {}
+def load_mediapipe_measures(path):
+    """mediapipe_baseline.py's measures CSV: item key (clip:frame, or the
+    path below faces/) -> {measure: float}, or None where the mesh found no
+    face."""
     out = {}
     with open(path) as f:
         for r in csv.DictReader(f):
-            if r["found"] == "1" and r["set"] != "clip":
-                out[r["key"]] = (float(r["ear_il"]), float(r["ear_ir"]))
+            out[r["key"]] = {k: float(v) for k, v in r.items() if k not in ("key", "set", "found")} \
+                if r["found"] == "1" else None
     return out
+
+
+def mediapipe_eyes(path):
+    """Image name (below faces/) -> (EAR of the image-left eye, of the
+    image-right eye) for the images where the mesh found a face; {} when
+    there is no measures file."""
+    if not path or not os.path.exists(path):
+        return {}
+    return {k: (m["ear_il"], m["ear_ir"]) for k, m in load_mediapipe_measures(path).items()
+            if m is not None and ":" not in k}
 
 
 def image_list(data):

@@ -325,7 +325,8 @@ def synthetic_smirks(a, tool_key, listing):
     (warp_faces.py) of training people's faces, made and extracted once per
     extractor, image list, warp code and count."""
     if a.smirks <= 0:
-        return np.zeros((0, 2124 + 12), dtype=np.float32), np.zeros(0, dtype=int)
+        lo, hi = sd.LBP_OFFSET["face"]
+        return np.zeros((0, hi - lo + len(sd.GEO)), dtype=np.float32), np.zeros(0, dtype=int)
     import hashlib
     out = os.path.join(a.build, "smirks")
     feat_dir = os.path.join(out, "records")

@@ -106,10 +106,14 @@ inline PixelPos featurePosition(UnitPoint anchor, Similarity t, UnitPoint delta,
   return {int32_t(std::clamp(p.x, kMin, kMax)), int32_t(std::clamp(p.y, kMin, kMax))};
 }
 
-// The grey value at p, or 0 outside the frame (dlib's rule).
-inline uint8_t pixelOrZero(const GreyView& g, PixelPos p) {
-  if (p.x < 0 || p.y < 0 || p.x >= g.width || p.y >= g.height || g.data == nullptr) return 0;
-  return g.at(p.x, p.y);
+// Where the grey value at p is read: its address in the frame, or a zero
+// byte outside it (dlib's rule: a feature pixel off the frame reads 0). The
+// compares are unsigned, so a negative coordinate is outside too.
+inline const uint8_t* pixelAddressOrZero(const GreyView& g, WidePixelPos p) {
+  static constexpr uint8_t kOutside = 0;
+  const bool inside =
+      !g.empty() && uint64_t(p.x) < uint64_t(g.width) && uint64_t(p.y) < uint64_t(g.height);
+  return inside ? g.row(int(p.y)) + p.x : &kOutside;
 }
 
 // Walks one full tree of (2^depth - 1) splits over the feature pixels and

@@ -10,8 +10,6 @@ namespace {
 // Leaves are prefetched this many trees ahead of the one being added: more
 // is no faster, fewer leaves the loads waiting (measured on the bench).
 constexpr int kPrefetchTrees = 4;
-// What a feature pixel outside the frame reads (dlib's rule: 0).
-constexpr uint8_t kOutside = 0;
 
 // A hint only: without the builtin the loads simply are not prefetched.
 inline void prefetch(const int16_t* p, int count) {
@@ -41,9 +39,7 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
 void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int level,
                                 Similarity t) {
   const LandmarkModel& m = model_;
-  // pixelOrZero's rule; the unsigned compares below need width, height > 0.
-  const bool empty = frame.empty();
-  const auto width = uint64_t(frame.width), height = uint64_t(frame.height);
+  const GreyView g = frame;  // a local copy: nothing written below can alias it
   const size_t base = size_t(level) * m.featuresPerLevel;
   const uint8_t* anchors = &m.anchors[base];
   const UnitQ* deltas = &m.deltas[2 * base];
@@ -52,9 +48,8 @@ void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int 
   for (int i = 0; i < m.featuresPerLevel; ++i) {
     const int k = anchors[i];
     const UnitPoint anchor{UnitQ::fromRaw(shape_[2 * k]), UnitQ::fromRaw(shape_[2 * k + 1])};
-    const WidePixelPos p = featurePositionWide(anchor, t, {deltas[2 * i], deltas[2 * i + 1]}, box);
-    const bool inside = !empty && uint64_t(p.x) < width && uint64_t(p.y) < height;
-    pixelAt_[i] = inside ? frame.row(int(p.y)) + p.x : &kOutside;
+    pixelAt_[i] = pixelAddressOrZero(
+        g, featurePositionWide(anchor, t, {deltas[2 * i], deltas[2 * i + 1]}, box));
   }
   for (int i = 0; i < m.featuresPerLevel; ++i) pixels_[i] = *pixelAt_[i];
 }

@@ -195,6 +195,7 @@ TEST(TrackKernels, FeaturePositionMatchesDouble) {
 TEST(TrackKernels, PixelOrZeroOutside) {
   const uint8_t data[6] = {1, 2, 3, 4, 5, 6};
   const GreyView g{data, 2, 2, 3};
+  auto pixelOrZero = [](const GreyView& v, WidePixelPos p) { return *pixelAddressOrZero(v, p); };
   EXPECT_EQ(pixelOrZero(g, {1, 1}), 5);
   EXPECT_EQ(pixelOrZero(g, {2, 0}), 0);  // the stride's padding is not the image
   EXPECT_EQ(pixelOrZero(g, {-1, 0}), 0);

@@ -5,6 +5,7 @@ crops from the original images, and the CSV files the labels go into.
     label_sheets.py make --task mouth --data ../shared/data --build build/states --out build/states/sheets
     label_sheets.py make --task mouth --model config/states/state_model.bin ...   # second round
     label_sheets.py make --task mouth --heldout ...   # every held-out image, for test truth
+    label_sheets.py make --task eyes --hard 600 ...   # training images the labels likely get wrong
     label_sheets.py show --task mouth --labels tools/states/labels/mouth.csv --out build/states/check
 
 `make` picks the candidates of a task (the rare classes the datasets' own
@@ -29,7 +30,8 @@ training most needs labelled. With --heldout, `make` takes every image of the
 held-out people (states_data.test_person) not yet hand-labelled for the task,
 in a fixed shuffled order and blind to any model, so that the test figures
 can be counted on hand labels alone; --train-sample N does the same for N
-random images of the training people. `show` draws a sheet of
+random images of the training people; --hard N picks N training-people
+images whose training labels are likely wrong (hard_candidates). `show` draws a sheet of
 labelled tiles with their labels, for checking a sample by eye."""
 import argparse
 import csv
@@ -177,6 +179,66 @@ def census_candidates(task, data, build, heldout, n=None, seed=14):
     return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
 
 
+def hard_candidates(task, data, build, model, tool, mp_measures, n, seed=16):
+    """Training people's images, not hand-labelled for the task, where the
+    labels the training has are likely wrong or missing (round 5: the
+    census's misses). eyes: the lowest eye aspect ratios of MediaPipe's mesh
+    (laughing and half-closed eyes that dlib's eye points leave open);
+    brows: the model's frown answers and the unhappy faces whose inner-brow
+    gap lies between the teacher's thresholds (mild frowns); mouth: the
+    model's smiles on faces the dataset does not call happy, and its
+    non-smiles on faces it does (teeth of talking mouths, closed smiles).
+    Worst first, then cut to n; the held-out people are never picked."""
+    import subprocess
+    rows = sd.image_list(data)
+    rec = sd.load_records(os.path.join(build, "images", "features.bin"))
+    idx = np.nonzero(np.asarray(rec["aug"]) == 0)[0]
+    items = np.asarray(rec[idx]["item"])
+    geo = np.asarray(rec[idx]["geo"], dtype=np.float64) / 256
+    ds = np.array([rows[i][2] for i in items])
+    src = np.array([rows[i][4] for i in items])
+    hand = sd.hand_labels(data)
+    cols = TASKS[task][0]
+    ok = np.array([(rows[i][2] == "smiles" or not sd.test_person(rows[i][3])) and
+                   not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols) for i in items])
+    happy = np.isin(src, ["smile", "happiness", "happy"])
+    if task == "eyes":
+        mp = sd.mediapipe_eyes(mp_measures)
+        if not mp:
+            raise SystemExit("label_sheets.py: --hard --task eyes needs --mp-measures (mediapipe_baseline.py measure)")
+        ear = np.array([min(mp.get(sd.rel_name(rows[i][0]), (1.0, 1.0))) for i in items])
+        badness = -ear
+        ok &= ear < 0.16
+    else:
+        if not model:
+            raise SystemExit("label_sheets.py: --hard needs --model for this task")
+        feat = os.path.join(build, "label_candidates.bin")
+        np.asarray(rec[idx]).tofile(feat)
+        out = os.path.join(build, "label_candidates.csv")
+        subprocess.run([tool, "score", feat, model, out], check=True)
+        sc = np.genfromtxt(out, delimiter=",", names=True)
+        if task == "brows":
+            p = sc["brow_frown_1"] / (sc["brow_frown_0"] + sc["brow_frown_1"])
+            bgap = geo[:, G["brow_gap"]]
+            unhappy = np.isin(src, RARE + ["sad"])
+            mild = unhappy & (bgap > 0.28) & (bgap < 0.36)
+            ok &= (p > 0.5) | mild
+            badness = p + mild
+        elif task == "mouth":
+            e = np.stack([sc[f"mouth_emotion_{k}"] for k in range(3)], 1)
+            p = e[:, 2] / np.maximum(e.sum(1), 1)
+            wrong = np.where(happy, 1 - p, p)
+            ok &= wrong > 0.5
+            badness = wrong
+        else:
+            raise SystemExit(f"label_sheets.py: --hard has no rule for task {task}")
+    sel = np.nonzero(ok)[0]
+    sel = sel[np.argsort(-badness[sel], kind="stable")][:n]
+    rng = np.random.default_rng(seed)
+    sel = sel[rng.permutation(len(sel))]
+    return [(int(items[i]), sd.rel_name(rows[items[i]][0])) for i in sel], rows
+
+
 def sheet(task, tiles, cols):
     _, (tw, th), _ = TASKS[task]
     rows = (len(tiles) + cols - 1) // cols
@@ -202,6 +264,9 @@ def main():
     ap.add_argument("--heldout", action="store_true", help="make: every held-out image not labelled yet")
     ap.add_argument("--train-sample", type=int, metavar="N",
                     help="make: N random images of the training people not labelled yet")
+    ap.add_argument("--hard", type=int, metavar="N",
+                    help="make: N training-people images whose labels are likely wrong (see hard_candidates)")
+    ap.add_argument("--mp-measures", default="build/mp/measures.csv", help="make --hard --task eyes: the mesh's measures")
     ap.add_argument("--features-tool", default="build/release/tools/mien-states-features")
     ap.add_argument("--prefix", help="make: sheet name prefix (default: the task, or TASK_r2 with --model)")
     ap.add_argument("--sample", type=int, default=60, help="show: tiles drawn at random")
@@ -210,13 +275,15 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     cols = 6 if a.task != "face" else 8
     if a.cmd == "make":
-        if a.model:
+        if a.hard:
+            cands, rows = hard_candidates(a.task, a.data, a.build, a.model, a.features_tool, a.mp_measures, a.hard)
+        elif a.model:
             cands, rows = model_candidates(a.task, a.data, a.build, a.model, a.features_tool)
         elif a.heldout or a.train_sample:
             cands, rows = census_candidates(a.task, a.data, a.build, a.heldout, a.train_sample, 14 if a.heldout else 15)
         else:
             cands, rows = candidates(a.task, a.data, a.build)
-        prefix = a.prefix or (a.task + "_r2" if a.model else a.task + "_ho" if a.heldout else
+        prefix = a.prefix or (a.task + "_hd" if a.hard else a.task + "_r2" if a.model else a.task + "_ho" if a.heldout else
                               a.task + "_ts" if a.train_sample else a.task)
         n_sheets = (len(cands) + a.per_sheet - 1) // a.per_sheet
         for s in range(n_sheets):

@@ -32,9 +32,11 @@ const char* const kDeviceUsage =
     "  --focal PX          camera focal length in pixels (default: frame width)\n"
     "  --config-dir DIR    folder with candide3.wfm and the mappings\n"
     "  --landmarks B       fixed (the core's tracker, default) or dlib (the float reference)\n"
-    "  --fit MODE          state-aware (Algorithm 1 in fixed point, default), direct (eq. 6\n"
-    "                      alone, fixed point) or reference (the float Ceres direct fit)\n"
+    "  --fit MODE          direct (eq. 6 alone, fixed point, default), state-aware\n"
+    "                      (Algorithm 1 in fixed point) or reference (the float Ceres direct fit)\n"
     "  --states MODE       c3 (classifiers + prior + templates, default), c2, c1 or off\n"
+    "  --prior P           how c2/c3 use the transition prior: filtered (the forward\n"
+    "                      algorithm, default) or observed (the paper's eq. 4)\n"
     "  --landmark-model P  dlib 68-point model (default: Debian's libdlib-data file)\n"
     "  --fixed-landmark-model P  the core's converted model (default: the build's)\n"
     "  --cascade P         OpenCV face cascade (default: Debian's opencv-data file)\n"
@@ -64,6 +66,12 @@ StatesMode statesModeFromName(const std::string& v, const std::string& where) {
   if (v == "c2") return StatesMode::C2;
   if (v == "c3") return StatesMode::C3;
   throw ConfigError(where + ": must be c3, c2, c1 or off, not '" + v + "'");
+}
+
+states::StatePrior statesPriorFromName(const std::string& v, const std::string& where) {
+  if (v == "filtered") return states::StatePrior::Filtered;
+  if (v == "observed") return states::StatePrior::Observed;
+  throw ConfigError(where + ": must be filtered or observed, not '" + v + "'");
 }
 
 // Walks one table, checking every key it reads and refusing the others.
@@ -232,6 +240,9 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     name.clear();
     t.str("states", name);
     if (!name.empty()) c.chain.states = statesModeFromName(name, origin + ": chain.states");
+    name.clear();
+    t.str("prior", name);
+    if (!name.empty()) c.chain.statesPrior = statesPriorFromName(name, origin + ": chain.prior");
     t.number("min_state_probability", c.chain.minStateProbability, 0, 1);
     t.boolean("smoothing", c.chain.smoothing);
     t.done();
@@ -416,6 +427,8 @@ DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
       c.chain.fit = fitBackendFromName(value(), "--fit");
     } else if (a == "--states") {
       c.chain.states = statesModeFromName(value(), "--states");
+    } else if (a == "--prior") {
+      c.chain.statesPrior = statesPriorFromName(value(), "--prior");
     } else if (a == "--cascade") {
       c.cascade = value();
     } else if (a == "--leds") {

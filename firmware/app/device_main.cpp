@@ -128,10 +128,12 @@ void printStats(const Stats& s, uint64_t dropped, uint64_t detectorRuns,
                s.statesUs.quantileMs(0.5), s.fitUs.quantileMs(0.5), s.sendUs.quantileMs(0.5),
                latency);
   std::fprintf(stderr,
-               "mien-device: stats template hit rate %.1f %% (%llu hits, %llu misses), "
-               "link errors %llu, resident memory %.1f MiB (peak %.1f MiB)\n",
+               "mien-device: stats template hit rate %.1f %% (%llu hits, %llu misses; "
+               "%llu re-checked, %llu refuted), link errors %llu, resident memory %.1f MiB "
+               "(peak %.1f MiB)\n",
                100.0 * templates.hitRate(), (unsigned long long)templates.hits,
-               (unsigned long long)templates.misses, (unsigned long long)s.linkErrors, rss, peak);
+               (unsigned long long)templates.misses, (unsigned long long)templates.checked,
+               (unsigned long long)templates.refuted, (unsigned long long)s.linkErrors, rss, peak);
 }
 
 // Sleeps up to `us`, in slices, returning early on a stop request.

@@ -107,6 +107,7 @@ ReferenceChain::ReferenceChain(const ModelPaths& paths, const ChainOptions& opti
     so.mode = options.states == StatesMode::C1   ? states::StateMode::Classifiers
               : options.states == StatesMode::C2 ? states::StateMode::Prior
                                                  : states::StateMode::Templates;
+    so.prior = options.statesPrior;
     states_ =
         std::make_unique<states::StateRecogniser>(states::loadStateModel(paths.stateModel), so);
   }

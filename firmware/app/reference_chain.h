@@ -59,6 +59,8 @@ struct ChainOptions {
   LandmarkBackend landmarks = LandmarkBackend::Fixed;
   FitBackend fit = FitBackend::Direct;
   StatesMode states = StatesMode::C3;
+  // How C2 and C3 use the transition prior (states::StatePrior).
+  states::StatePrior statesPrior = states::StatePrior::Filtered;
   // A state steers the fit only when its calibrated probability is at least
   // this (a template answer counts as sure): a weak guess must not force an
   // expression. mien's addition to the paper, which trusts every state.

@@ -150,6 +150,8 @@ def main():
     ap.add_argument("--features-tool", default="build/release/tools/mien-states-features")
     ap.add_argument("--model", default="config/states/state_model.bin")
     ap.add_argument("--manifest", default=None)
+    ap.add_argument("--prior", default="filtered", choices=["filtered", "observed"],
+                    help="how C2 and C3 use the transition prior (mien-states-features video --prior)")
     ap.add_argument("--reuse", action="store_true", help="use existing video runs in BUILD/videos")
     ap.add_argument("--baseline", help="per-item predictions of tools/states/mediapipe_baseline.py "
                     "(report --predictions), compared item by item")
@@ -182,6 +184,9 @@ def main():
     frames_total, hits, misses = 0, 0, 0
     clip_pred = {}
     out.append("\n## Talking-head clips (hand labels every 7th frame; people not in the training data)\n")
+    out.append(f"C2 and C3 read the transition prior as '{a.prior}' (states::StatePrior: 'observed' is eq. 4 as "
+               "written, 'filtered' the forward algorithm); C3's templates are re-checked by the classifiers "
+               "after 15 frames of answering.\n")
     out.append("| clip | frames | face | flips/min C1 | C2 | C3 | template hit rate |")
     out.append("|---|---|---|---|---|---|---|")
     for clip in clips:
@@ -191,7 +196,8 @@ def main():
         if not (a.reuse and os.path.exists(os.path.join(d, "states.csv"))):
             print(f"  {clip} ...", flush=True)
             r = subprocess.run([a.features_tool, "video", os.path.join(a.data, "videos", clip), d,
-                                "--model", a.model], check=True, capture_output=True, text=True)
+                                "--model", a.model, "--prior", a.prior], check=True, capture_output=True,
+                               text=True)
             open(os.path.join(d, "stats.txt"), "w").write(r.stdout)
         rows = read_states(os.path.join(d, "states.csv"))
         stats = dict(kv.split("=") for kv in open(os.path.join(d, "stats.txt")).read().split())

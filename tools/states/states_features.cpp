@@ -9,10 +9,12 @@
 //       OUT_DIR/features.bin (records below; record 0..N-1 of an image: 0 as is, 1 mirrored, then
 //       jittered copies alternating plain/mirrored), landmarks.csv (as found) and patches.bin (the
 //       five equalised patches of the unaugmented face).
-//   mien-states-features video CLIP OUT_DIR [--model M] [--every K]
+//   mien-states-features video CLIP OUT_DIR [--model M] [--every K] [--prior P]
 //       Tracks the face through the clip; features.bin for every K-th frame
 //       (default 1), and with a model the states of C1, C2 and C3 for every
-//       frame (states.csv) plus template statistics.
+//       frame (states.csv) plus template statistics. P: how C2 and C3 use
+//       the transition prior, filtered (default) or observed (eq. 4 as
+//       written; states::StatePrior).
 //   mien-states-features score FEATURES MODEL OUT_CSV
 //       Scores records with a model file through the core's integer code.
 //
@@ -279,7 +281,7 @@ int images(const std::string& list, const std::string& outDir, int augment, uint
 }
 
 int video(const std::string& clip, const std::string& outDir, const std::string& modelPath,
-          int every) {
+          int every, StatePrior prior) {
   cv::VideoCapture cap(clip);
   if (!cap.isOpened()) throw std::runtime_error("cannot open video " + clip);
   Landmarker landmarker;
@@ -291,6 +293,7 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
     for (StateMode m : {StateMode::Classifiers, StateMode::Prior, StateMode::Templates}) {
       StateOptions o;
       o.mode = m;
+      o.prior = prior;
       recognisers.emplace_back(*model, o);
     }
   }
@@ -345,9 +348,11 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
   if (!recognisers.empty()) {
     const TemplateStats t = recognisers.back().templateStats();
     std::printf(
-        "template_hits=%llu template_misses=%llu added=%llu evicted=%llu c3_us_per_frame=%.1f\n",
+        "template_hits=%llu template_misses=%llu added=%llu evicted=%llu checked=%llu "
+        "refuted=%llu c3_us_per_frame=%.1f\n",
         (unsigned long long)t.hits, (unsigned long long)t.misses, (unsigned long long)t.added,
-        (unsigned long long)t.evicted, usCount ? usSum / usCount : 0.0);
+        (unsigned long long)t.evicted, (unsigned long long)t.checked, (unsigned long long)t.refuted,
+        usCount ? usSum / usCount : 0.0);
   }
   return 0;
 }
@@ -397,7 +402,8 @@ int score(const std::string& featPath, const std::string& modelPath, const std::
 int usage() {
   std::fprintf(stderr,
                "usage: mien-states-features images LIST OUT_DIR [--augment N] [--seed S]\n"
-               "       mien-states-features video CLIP OUT_DIR [--model M] [--every K]\n"
+               "       mien-states-features video CLIP OUT_DIR [--model M] [--every K] "
+               "[--prior filtered|observed]\n"
                "       mien-states-features score FEATURES MODEL OUT_CSV\n");
   return 2;
 }
@@ -418,8 +424,14 @@ int main(int argc, char** argv) {
       return images(a[1], a[2], std::stoi(option("--augment", "4")),
                     uint32_t(std::stoul(option("--seed", "1"))));
     }
-    if (a[0] == "video")
-      return video(a[1], a[2], option("--model", ""), std::stoi(option("--every", "1")));
+    if (a[0] == "video") {
+      const std::string prior = option("--prior", "filtered");
+      if (prior != "filtered" && prior != "observed") {
+        throw std::runtime_error("--prior must be filtered or observed, not '" + prior + "'");
+      }
+      return video(a[1], a[2], option("--model", ""), std::stoi(option("--every", "1")),
+                   prior == "observed" ? StatePrior::Observed : StatePrior::Filtered);
+    }
     if (a[0] == "score" && a.size() == 4) return score(a[1], a[2], a[3]);
     return usage();
   } catch (const std::exception& e) {

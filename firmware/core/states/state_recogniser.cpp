@@ -42,13 +42,15 @@ StateRecogniser::StateRecogniser(StateModel model, const StateOptions& options)
   const int capacity = options_.mode == StateMode::Templates ? options_.templateCapacity : 0;
   for (int r = 0; r < kRegionCount; ++r) {
     const int n = model_.regions[r].size;
-    templates_[r] = TemplateSet(n * n, capacity, options_.templateMaxMeanL1);
+    templates_[r] =
+        TemplateSet(n * n, capacity, options_.templateMaxMeanL1, options_.templateCheckFrames);
   }
   previous_.fill(-1);
 }
 
 void StateRecogniser::reset() {
   previous_.fill(-1);
+  belief_ = {};
   for (TemplateSet& t : templates_) t.clear();
 }
 
@@ -94,16 +96,26 @@ bool StateRecogniser::processRegion(Region region, const GreyView& frame, const 
   const size_t pixels = size_t(spec.size) * spec.size;
   const std::span<uint8_t> patch(patch_.data(), pixels);
   if (!makePatch(frame, face, spec, patch)) {
-    for (int i = 0; i < rs.count; ++i) previous_[size_t(rs.states[i])] = -1;
+    for (int i = 0; i < rs.count; ++i) {
+      previous_[size_t(rs.states[i])] = -1;
+      belief_[size_t(rs.states[i])] = {};
+    }
     return false;
   }
   TemplateSet& templates = templates_[size_t(region)];
   const bool useTemplates = options_.mode == StateMode::Templates;
+  TemplateMatch match;
   if (useTemplates) {
-    if (const TemplateSet::States* hit = templates.match(patch, frameCount_)) {
+    match = templates.match(patch, frameCount_);
+    if (match.index >= 0 && !match.due) {
+      const TemplateSet::States& hit = templates.states(match.index);
       for (int i = 0; i < rs.count; ++i) {
-        setState(rs.states[i], (*hit)[i], out);
+        setState(rs.states[i], hit[i], out);
         out.templateMask |= uint8_t(1u << int(rs.states[i]));
+        // A template's state counts as observed for sure.
+        std::array<ProbQ, 3>& b = belief_[size_t(rs.states[i])];
+        b = {};
+        b[size_t(hit[i])] = ProbQ::fromRaw(kProbOne);
       }
       return true;
     }
@@ -122,12 +134,22 @@ bool StateRecogniser::processRegion(Region region, const GreyView& frame, const 
     std::array<ProbQ, 3>& probs = out.probs[state];
     const std::span<ProbQ> p(probs.data(), size_t(cm.classCount));
     cm.probabilities(features, p);
-    const int c = options_.mode == StateMode::Classifiers
-                      ? argmaxState(p)
-                      : mapState(p, previous_[state], options_.keepProbability);
+    const int c =
+        options_.mode == StateMode::Classifiers ? argmaxState(p)
+        : options_.prior == StatePrior::Filtered
+            ? filterState(p, std::span<ProbQ>(belief_[state].data(), size_t(cm.classCount)),
+                          options_.keepProbability)
+            : mapState(p, previous_[state], options_.keepProbability);
     setState(rs.states[i], c, out);
     decided[i] = int8_t(c);
     confident = confident && p[c] >= options_.templateAddProbability;
+  }
+  if (match.index >= 0) {  // a check of a template that was due
+    if (decided == templates.states(match.index)) {
+      templates.confirm(match.index, frameCount_);
+      return true;
+    }
+    templates.refute(match.index);
   }
   if (useTemplates && confident) templates.add(patch, decided, frameCount_);
   return true;

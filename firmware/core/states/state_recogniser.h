@@ -22,8 +22,15 @@ enum class StateMode : uint8_t {
   Templates = 3,    // C3: C2 + online templates (§4.3)
 };
 
+// How C2 and C3 use the transition prior.
+enum class StatePrior : uint8_t {
+  Observed = 0,  // eq. 4 as written: conditioned on the last decided state
+  Filtered = 1,  // the forward algorithm over every frame so far (filterState)
+};
+
 struct StateOptions {
   StateMode mode = StateMode::Templates;
+  StatePrior prior = StatePrior::Filtered;
   ProbQ keepProbability{kKeepProbability};  // P_h, eq. 4
   int templateCapacity = 16;                // per patch region
   // A patch matches a template when the mean |difference| of the equalised
@@ -32,6 +39,10 @@ struct StateOptions {
   // A classified patch becomes a template when every state read from it has
   // a normalised probability at least this high.
   ProbQ templateAddProbability{0.9};
+  // A template that has answered for this many frames since it was added or
+  // last confirmed is checked by the classifiers again, and dropped if they
+  // disagree (TemplateSet); 0: never (the paper's templates).
+  int templateCheckFrames = 15;
 };
 
 // The seven states, in FaceStates order; bit i of the masks below.
@@ -86,6 +97,9 @@ class StateRecogniser {
   StateOptions options_;
   std::array<TemplateSet, kRegionCount> templates_;
   std::array<int8_t, kStateCount> previous_{};  // class index, -1: none observed
+  // StatePrior::Filtered: the belief over each state's classes (all zero:
+  // nothing observed, uniform).
+  std::array<std::array<ProbQ, 3>, kStateCount> belief_{};
   uint64_t frameCount_ = 0;
   std::array<uint8_t, kMaxPatchPixels> patch_{};
   std::array<int16_t, kMaxFeatureCount> features_{};

@@ -46,6 +46,9 @@ TEST(DeviceConfig, ShippedFileLoads) {
   EXPECT_EQ(c.reopenMaxMs, d.reopenMaxMs);
   EXPECT_EQ(c.landmarkModel, d.landmarkModel);
   EXPECT_EQ(c.cascade, d.cascade);
+  EXPECT_EQ(c.chain.states, d.chain.states);
+  EXPECT_EQ(c.chain.statesPrior, d.chain.statesPrior);
+  EXPECT_EQ(c.chain.fit, d.chain.fit);
 }
 
 TEST(DeviceConfig, ReadsEverySection) {
@@ -60,6 +63,8 @@ device_id = 7
 [chain]
 focal_px = 600.5
 verify_every_frames = 5
+states = "c2"
+prior = "observed"
 [leds]
 mode = "console"
 blink_ms = 400
@@ -77,6 +82,8 @@ pattern = "blink"
   EXPECT_EQ(c.deviceId, 7);
   EXPECT_DOUBLE_EQ(c.chain.camera.focal, 600.5);
   EXPECT_EQ(c.chain.verifyEveryFrames, 5);
+  EXPECT_EQ(c.chain.states, StatesMode::C2);
+  EXPECT_EQ(c.chain.statesPrior, states::StatePrior::Observed);
   EXPECT_EQ(c.ledMode, LedMode::Console);
   ASSERT_EQ(c.leds.size(), 1u);
   EXPECT_EQ(c.leds[0].signal, gpio::LedSignal::EyeClosedLeft);
@@ -107,6 +114,7 @@ TEST(DeviceConfig, EveryBadValueNamesItsKey) {
       {"[chain]\nno_face_relax = 1.5", "chain.no_face_relax: must be in [0, 1]"},
       {"[chain]\nverify_every_frames = 0", "chain.verify_every_frames: must be in"},
       {"[chain]\nmin_face_contrast = true", "chain.min_face_contrast: must be a number"},
+      {"[chain]\nprior = \"hmm\"", "chain.prior: must be filtered or observed, not 'hmm'"},
       {"[resilience]\nreopen_min_ms = 500\nreopen_max_ms = 100",
        "resilience.reopen_max_ms: must be >= reopen_min_ms"},
       {"[resilience]\nframe_timeout_ms = 1", "resilience.frame_timeout_ms: must be in"},
@@ -189,6 +197,9 @@ TEST_F(DeviceArgs, FlagsOverrideTheFileWhereverConfigStands) {
   EXPECT_EQ(d.ledMode, LedMode::Console);
   EXPECT_EQ(d.statsEverySec, 5);
   EXPECT_EQ(d.frames, 10);
+  EXPECT_EQ(d.chain.statesPrior, states::StatePrior::Filtered);  // the default
+  EXPECT_EQ(parse({"--config", file_.c_str(), "--prior", "observed"}).chain.statesPrior,
+            states::StatePrior::Observed);
 }
 
 TEST_F(DeviceArgs, BadFlagsAndMissingSettingsSayWhat) {
@@ -205,6 +216,8 @@ TEST_F(DeviceArgs, BadFlagsAndMissingSettingsSayWhat) {
   EXPECT_NE(parseError({"--config", "/nonexistent.toml"}).find("cannot read config"),
             std::string::npos);
   EXPECT_NE(parseError({"--frames", "zero"}).find("--frames"), std::string::npos);
+  EXPECT_NE(parseError({"--prior", "last"}).find("--prior: must be filtered or observed"),
+            std::string::npos);
 }
 
 }  // namespace

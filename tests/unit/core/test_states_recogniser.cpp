@@ -116,6 +116,41 @@ TEST(StatesRecogniser, TemplatesAnswerARepeatedFace) {
   EXPECT_EQ(rec.templateStats().misses, misses + 5);
 }
 
+// A template stored with one state keeps answering while the patch looks
+// alike. Here the pixels stay those of an open eye while the landmarks (which
+// the hand model's eye classifier reads) close it: the paper's templates
+// (templateCheckFrames 0) never let the classifiers see it; the re-check
+// hands the eye to them within templateCheckFrames frames and drops the
+// template.
+TEST(StatesRecogniser, ATemplateIsCheckedAgainAndDroppedWhenTheClassifiersDisagree) {
+  const Pose pose{240, 200, 70, 0.0};
+  const Image img = render(pose, 480, 480);
+  const auto open = landmarksAt(pose);
+  const auto closed = landmarksAt(pose, closeLeftEye(canonicalFace()));
+  for (int check : {0, 15}) {
+    StateOptions opt;  // C3
+    opt.templateAddProbability = ProbQ(0.9);
+    opt.templateCheckFrames = check;
+    StateRecogniser rec(handModel(), opt);
+    ASSERT_FALSE(rec.process(img.view(), open).states.eyeClosedLeft);
+    ASSERT_EQ(rec.templateStats(Region::EyeLeft).added, 1u);
+    int firstClosed = -1;
+    for (int k = 1; k <= 40 && firstClosed < 0; ++k) {
+      const StateOutput o = rec.process(img.view(), closed);
+      if (o.states.eyeClosedLeft) firstClosed = k;
+    }
+    const TemplateStats& t = rec.templateStats(Region::EyeLeft);
+    if (check == 0) {
+      EXPECT_EQ(firstClosed, -1) << "the template held the open eye";
+      EXPECT_EQ(t.checked, 0u);
+    } else {
+      EXPECT_GT(firstClosed, 1) << "the template answered first";
+      EXPECT_LE(firstClosed, check);
+      EXPECT_EQ(t.refuted, 1u);
+    }
+  }
+}
+
 TEST(StatesRecogniser, PriorHoldsAStateThatC1Flips) {
   const Pose pose{240, 200, 70, 0.0};
   const Image img = render(pose, 480, 480);
@@ -271,15 +306,21 @@ TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   add(int64_t(t.misses));
   add(int64_t(t.added));
   add(int64_t(t.evicted));
-  std::printf("state-stage hash: 0x%016llx (%zu state words, templates %llu hits %llu misses)\n",
-              (unsigned long long)h, stateWords.size(), (unsigned long long)t.hits,
-              (unsigned long long)t.misses);
+  add(int64_t(t.checked));
+  add(int64_t(t.refuted));
+  std::printf(
+      "state-stage hash: 0x%016llx (%zu state words, templates %llu hits %llu misses %llu "
+      "checked)\n",
+      (unsigned long long)h, stateWords.size(), (unsigned long long)t.hits,
+      (unsigned long long)t.misses, (unsigned long long)t.checked);
   // The sequence exercises what it hashes: several state combinations, and
-  // patches answered both by templates and by the classifiers.
+  // patches answered both by templates and by the classifiers, and templates
+  // re-checked.
   EXPECT_GE(stateWords.size(), 2u);
   EXPECT_GT(t.hits, 0u);
   EXPECT_GT(t.misses, 0u);
-  EXPECT_EQ(h, 0x17d11f9fcab39e38ull) << std::hex << "got 0x" << h;
+  EXPECT_GT(t.checked, 0u);
+  EXPECT_EQ(h, 0xab042732b9c78afaull) << std::hex << "got 0x" << h;
 }
 
 }  // namespace

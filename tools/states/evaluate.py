@@ -186,7 +186,7 @@ def main():
     out.append("\n## Talking-head clips (hand labels every 7th frame; people not in the training data)\n")
     out.append(f"C2 and C3 read the transition prior as '{a.prior}' (states::StatePrior: 'observed' is eq. 4 as "
                "written, 'filtered' the forward algorithm); C3's templates are re-checked by the classifiers "
-               "after 15 frames of answering.\n")
+               "(StateOptions::templateCheckFrames).\n")
     out.append("| clip | frames | face | flips/min C1 | C2 | C3 | template hit rate |")
     out.append("|---|---|---|---|---|---|---|")
     for clip in clips:

@@ -26,15 +26,16 @@ int argmaxState(std::span<const ProbQ> probs);
 // Past the paper: the forward algorithm under the same transition prior.
 // eq. 4 conditions on the last decided state alone, so a state whose
 // calibrated probability stays below keep / (keep + (1 - keep) / (n - 1))
-// (0.75 for three classes at P_h 0.6) is never entered, however many frames
-// show it. Filtering keeps the belief over the classes given every frame so
-// far instead:
+// (0.75 for three classes, 0.6 for two, at P_h 0.6) is never entered,
+// however many frames show it. Filtering keeps the belief over the classes
+// given every frame so far instead:
 //   prior_i = P_h b_i + (1 - P_h) / (n - 1) (1 - b_i),  b'_i ∝ prior_i p_i,
 // and answers argmax b' (ties to the lower index). A state shown clearly
 // for a few frames is entered; a one-frame blip still is not. belief: Q1.14
-// in and out (an all-zero belief is uniform); prior in Q1.14 scaled by
-// (n - 1) so that it is exact, products in int64, normalised by one integer
-// division per class, so the result is the same on every architecture.
+// in and out (an all-zero belief is uniform); the prior times (n - 1) is
+// exact in Q.28, its products with p in int64, and b' is rounded by one
+// integer division per class, so the result is the same on every
+// architecture.
 int filterState(std::span<const ProbQ> probs, std::span<ProbQ> belief, ProbQ keepProbability);
 
 inline constexpr int kMaxTemplateStates = 3;  // states decided by one patch (the mouth's)

@@ -53,6 +53,18 @@ TASKS = {  # columns, tile size (w, h), crop size in interocular units (w, h)
     "face": (["asym"], (130, 150), (2.4, 2.77)),
 }
 RARE = ["sadness", "anger", "disgust", "contempt", "fear"]
+# The patch regions a task's labels train (valid-region bits of the records).
+TASK_REGIONS = {"mouth": ["mouth"], "lips": ["mouth"], "brows": ["brows"], "eyes": ["eye_right", "eye_left"],
+                "face": ["face"]}
+
+
+def trainable(rec, task):
+    """Records whose patch for the task could be cropped: the only ones a
+    label of the task can train (a model scores the others on empty
+    features, so their answers mean nothing)."""
+    valid = np.asarray(rec["valid"])
+    bits = sum(sd.REGION_BIT[r] for r in TASK_REGIONS[task])
+    return (valid & bits) > 0
 
 
 def load_image(path, scale):
@@ -154,6 +166,7 @@ def model_candidates(task, data, build, model, tool):
         pick = sc["brow_frown_1"] > sc["brow_frown_0"]
     else:
         pick = best("asymmetry", [-1, 0, 1]) != 0
+    pick &= trainable(rec[idx], task)
     hand = sd.hand_labels(data)
     cols = TASKS[task][0]
     sel = [int(i) for i in items[pick] if not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols)]
@@ -201,6 +214,7 @@ def hard_candidates(task, data, build, model, tool, mp_measures, n, seed=16):
     cols = TASKS[task][0]
     ok = np.array([(rows[i][2] == "smiles" or not sd.test_person(rows[i][3])) and
                    not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols) for i in items])
+    ok &= trainable(rec[idx], task)
     happy = np.isin(src, ["smile", "happiness", "happy"])
     if task == "eyes":
         mp = sd.mediapipe_eyes(mp_measures)

@@ -67,6 +67,25 @@ def trainable(rec, task):
     return (valid & bits) > 0
 
 
+def not_labelled(rows, items, data, task):
+    """Per item: no hand label yet in any of the task's columns."""
+    hand = sd.hand_labels(data)
+    cols = TASKS[task][0]
+    return np.array([not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols) for i in items],
+                    dtype=bool)
+
+
+def model_scores(rec, build, model, tool):
+    """The model's class probabilities of these records, through the core's
+    integer code (mien-states-features score)."""
+    import subprocess
+    feat = os.path.join(build, "label_candidates.bin")
+    np.asarray(rec).tofile(feat)
+    out = os.path.join(build, "label_candidates.csv")
+    subprocess.run([tool, "score", feat, model, out], check=True)
+    return np.genfromtxt(out, delimiter=",", names=True)
+
+
 def load_image(path, scale):
     """The image as mien-states-features saw it: upscaled when small, then its
     border repeated by a fifth of the width on every side."""
@@ -145,15 +164,10 @@ def candidates(task, data, build):
 
 def model_candidates(task, data, build, model, tool):
     """Images the model puts in the task's rare classes, not hand-labelled yet."""
-    import subprocess
     rows = sd.image_list(data)
     rec = sd.load_records(os.path.join(build, "images", "features.bin"))
     idx = np.nonzero(np.asarray(rec["aug"]) == 0)[0]
-    feat = os.path.join(build, "label_candidates.bin")
-    np.asarray(rec[idx]).tofile(feat)
-    out = os.path.join(build, "label_candidates.csv")
-    subprocess.run([tool, "score", feat, model, out], check=True)
-    sc = np.genfromtxt(out, delimiter=",", names=True)
+    sc = model_scores(rec[idx], build, model, tool)
     items = np.asarray(rec[idx]["item"])
 
     def best(name, classes):
@@ -166,10 +180,8 @@ def model_candidates(task, data, build, model, tool):
         pick = sc["brow_frown_1"] > sc["brow_frown_0"]
     else:
         pick = best("asymmetry", [-1, 0, 1]) != 0
-    pick &= trainable(rec[idx], task)
-    hand = sd.hand_labels(data)
-    cols = TASKS[task][0]
-    sel = [int(i) for i in items[pick] if not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols)]
+    pick &= trainable(rec[idx], task) & not_labelled(rows, items, data, task)
+    sel = [int(i) for i in items[pick]]
     rng = np.random.default_rng(12)
     sel = [sel[i] for i in rng.permutation(len(sel))]
     return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
@@ -182,11 +194,9 @@ def census_candidates(task, data, build, heldout, n=None, seed=14):
     rows = sd.image_list(data)
     rec = sd.load_records(os.path.join(build, "images", "features.bin"))
     items = np.asarray(rec[np.asarray(rec["aug"]) == 0]["item"])
-    hand = sd.hand_labels(data)
-    cols = TASKS[task][0]
-    sel = [int(i) for i in items
-           if rows[i][2] != "smiles" and sd.test_person(rows[i][3]) == heldout and
-           not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols)]
+    free = not_labelled(rows, items, data, task)
+    sel = [int(i) for i, f in zip(items, free)
+           if f and rows[i][2] != "smiles" and sd.test_person(rows[i][3]) == heldout]
     rng = np.random.default_rng(seed)
     sel = [sel[i] for i in rng.permutation(len(sel))][:n]
     return [(i, sd.rel_name(rows[i][0])) for i in sel], rows
@@ -202,19 +212,14 @@ def hard_candidates(task, data, build, model, tool, mp_measures, n, seed=16):
     model's smiles on faces the dataset does not call happy, and its
     non-smiles on faces it does (teeth of talking mouths, closed smiles).
     Worst first, then cut to n; the held-out people are never picked."""
-    import subprocess
     rows = sd.image_list(data)
     rec = sd.load_records(os.path.join(build, "images", "features.bin"))
     idx = np.nonzero(np.asarray(rec["aug"]) == 0)[0]
     items = np.asarray(rec[idx]["item"])
     geo = np.asarray(rec[idx]["geo"], dtype=np.float64) / 256
-    ds = np.array([rows[i][2] for i in items])
     src = np.array([rows[i][4] for i in items])
-    hand = sd.hand_labels(data)
-    cols = TASKS[task][0]
-    ok = np.array([(rows[i][2] == "smiles" or not sd.test_person(rows[i][3])) and
-                   not any(c in hand.get(sd.rel_name(rows[i][0]), {}) for c in cols) for i in items])
-    ok &= trainable(rec[idx], task)
+    ok = np.array([rows[i][2] == "smiles" or not sd.test_person(rows[i][3]) for i in items])
+    ok &= trainable(rec[idx], task) & not_labelled(rows, items, data, task)
     happy = np.isin(src, ["smile", "happiness", "happy"])
     if task == "eyes":
         mp = sd.mediapipe_eyes(mp_measures)
@@ -226,11 +231,7 @@ def hard_candidates(task, data, build, model, tool, mp_measures, n, seed=16):
     else:
         if not model:
             raise SystemExit("label_sheets.py: --hard needs --model for this task")
-        feat = os.path.join(build, "label_candidates.bin")
-        np.asarray(rec[idx]).tofile(feat)
-        out = os.path.join(build, "label_candidates.csv")
-        subprocess.run([tool, "score", feat, model, out], check=True)
-        sc = np.genfromtxt(out, delimiter=",", names=True)
+        sc = model_scores(rec[idx], build, model, tool)
         if task == "brows":
             p = sc["brow_frown_1"] / (sc["brow_frown_0"] + sc["brow_frown_1"])
             bgap = geo[:, G["brow_gap"]]

@@ -3,7 +3,7 @@
 a wrong merge would silently break (tools/states/): the synthetic smirk
 raises the corner its label names, in image terms; hand labels that
 disagree become unclear; a project label "smile, shape normal" is read as
-shape unclear. Exits 77 when numpy, scipy or Pillow are missing."""
+shape unclear; the clip labels reach the right eye, sign and frames. Exits 77 when numpy, scipy or Pillow are missing."""
 import os
 import sys
 import tempfile
@@ -92,8 +92,25 @@ def test_hand_labels():
         check(h["expressions/D_0001.jpg"]["shp"] == "0", "a neutral mouth keeps its shape")
 
 
+def test_clip_labels():
+    labels = [dict(clip="d1.mp4", frame=1, ecl="1", ecr="0", mo="1", emo="?", shp="0", fr="0", asym="-1"),
+              dict(clip="d2.mp4", frame=30, ecl="0", ecr="?", mo="0", emo="1", shp="1", fr="1", asym="0")]
+    eyes = sd.clip_training_labels(labels, "eye_closed", 1)
+    check(("d1", 0, "eye_right", "geo", 1) in eyes and ("d1", 2, "eye_left", "geo_m", 0) in eyes,
+          "the image's left eye (ecl) is the person's right eye patch; the left eye reads mirrored measures")
+    check(not any(f < 0 for _, f, *_ in eyes), "no frame before the clip's first")
+    check(sum(1 for e in eyes if e[0] == "d2") == 3, "an unclear eye gives nothing")
+    closed = sd.clip_training_labels(labels, "mouth_closed", 2)
+    check({(c, v) for c, _, _, _, v in closed} == {("d1", 0), ("d2", 1)}, "an open mouth is not closed")
+    check(sorted(f for c, f, *_ in closed if c == "d2") == [28, 29, 30, 31, 32], "the frames within the spread")
+    check(not sd.clip_training_labels(labels, "mouth_emotion", 2, leave_out=("d2",)),
+          "a left-out clip and an unclear code give nothing")
+    check({v for *_, v in sd.clip_training_labels(labels, "asymmetry", 0)} == {-1, 0}, "asymmetry keeps its sign")
+
+
 test_smirk()
 test_hand_labels()
+test_clip_labels()
 if failures:
     print(f"{len(failures)} failed")
     sys.exit(1)

@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
 """Evaluates the face-state model: the held-out image table (Table III
 style, from the training manifest, person-level split) and, on the hand-labelled
-talking-head clips (people the training never saw), the paper's C1 / C2 / C3
-comparison: accuracy on the labelled frames, state flips per minute, template
-hit rate, and state timelines as PNGs (like Figures 9-10).
+talking-head clips, the paper's C1 / C2 / C3 comparison: accuracy on the
+labelled frames, state flips per minute, template hit rate, and state
+timelines as PNGs (like Figures 9-10). The committed model trains on the
+clips' labelled frames, so each clip is run with the model that train.py
+--leave-out-clips trained without it (seven different people):
 
+    python3 tools/states/train.py ... --leave-out-clips
     python3 tools/states/evaluate.py --data ../shared/data --build build/states \
-        --features-tool build/release/tools/mien-states-features --model config/states/state_model.bin
+        --features-tool build/release/tools/mien-states-features --model config/states/state_model.bin \
+        --clip-models build/states/clip_models
 
 Runs mien-states-features video on every clip (landmarks by dlib, states by
 the core's StateRecogniser in the three modes)."""
@@ -152,6 +156,8 @@ def main():
     ap.add_argument("--manifest", default=None)
     ap.add_argument("--prior", default="filtered", choices=["filtered", "observed"],
                     help="how C2 and C3 use the transition prior (mien-states-features video --prior)")
+    ap.add_argument("--clip-models", help="train.py --leave-out-clips's BUILD/clip_models: each clip is run "
+                    "with the model trained without its frames (needed when --model trained on the clips)")
     ap.add_argument("--reuse", action="store_true", help="use existing video runs in BUILD/videos")
     ap.add_argument("--baseline", help="per-item predictions of tools/states/mediapipe_baseline.py "
                     "(report --predictions), compared item by item")
@@ -162,6 +168,10 @@ def main():
     manifest = a.manifest or os.path.join(os.path.dirname(a.model), "manifest.json")
     if os.path.exists(manifest):
         m = json.load(open(manifest))
+        if m.get("clip_frames", "none") != "none" and not a.clip_models:
+            sys.exit(f"evaluate.py: {a.model} was trained on the clips' labelled frames ({manifest}); "
+                     "give --clip-models (train.py --leave-out-clips) so that no clip is scored by a model "
+                     "that saw it")
         out.append("## Held-out images (person-level split; labels: datasets, hand labels, teacher)\n")
         out.append("| classifier | samples (per class) | accuracy | balanced | confusion (rows true) |")
         out.append("|---|---|---|---|---|")
@@ -183,10 +193,14 @@ def main():
     total_flips = {"c1": 0, "c2": 0, "c3": 0}
     frames_total, hits, misses = 0, 0, 0
     clip_pred = {}
-    out.append("\n## Talking-head clips (hand labels every 7th frame; people not in the training data)\n")
+    out.append("\n## Talking-head clips (hand labels every 7th frame; " +
+               ("each clip run by a model trained without it)\n" if a.clip_models else
+                "people not in the training data)\n"))
     out.append(f"C2 and C3 read the transition prior as '{a.prior}' (states::StatePrior: 'observed' is eq. 4 as "
                "written, 'filtered' the forward algorithm); C3's templates are re-checked by the classifiers "
-               "(StateOptions::templateCheckFrames).\n")
+               "(StateOptions::templateCheckFrames)." +
+               (" Each clip is run with a model trained without its frames (train.py --leave-out-clips)."
+                if a.clip_models else "") + "\n")
     out.append("| clip | frames | face | flips/min C1 | C2 | C3 | template hit rate |")
     out.append("|---|---|---|---|---|---|---|")
     for clip in clips:
@@ -195,8 +209,11 @@ def main():
         os.makedirs(d, exist_ok=True)
         if not (a.reuse and os.path.exists(os.path.join(d, "states.csv"))):
             print(f"  {clip} ...", flush=True)
+            model = os.path.join(a.clip_models, stem, "state_model.bin") if a.clip_models else a.model
+            if not os.path.exists(model):
+                sys.exit(f"evaluate.py: no model {model} (train.py --leave-out-clips)")
             r = subprocess.run([a.features_tool, "video", os.path.join(a.data, "videos", clip), d,
-                                "--model", a.model, "--prior", a.prior], check=True, capture_output=True,
+                                "--model", model, "--prior", a.prior], check=True, capture_output=True,
                                text=True)
             open(os.path.join(d, "stats.txt"), "w").write(r.stdout)
         rows = read_states(os.path.join(d, "states.csv"))

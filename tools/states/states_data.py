@@ -137,6 +137,35 @@ def video_labels(data):
     return out
 
 
+# The clip labels' column for each classifier, with the region and the
+# geometry it reads: ecl is the image's left eye, the person's right, whose
+# patch is eye_right; the left eye's classifier sees the mirrored measures.
+CLIP_COLUMNS = {"brow_frown": [("fr", "brows", "geo")],
+                "eye_closed": [("ecl", "eye_right", "geo"), ("ecr", "eye_left", "geo_m")],
+                "mouth_emotion": [("emo", "mouth", "geo")], "mouth_shape": [("shp", "mouth", "geo")],
+                "mouth_closed": [("mo", "mouth", "geo")], "asymmetry": [("asym", "face", "geo")]}
+
+
+def clip_training_labels(labels, name, spread, leave_out=()):
+    """(clip stem, frame, region, geometry field, state) of one classifier
+    from video_labels(): each labelled frame and the frames within spread of
+    it, with the classifier's state (mouth_closed is 1 where the label says
+    the mouth is not open); unclear codes and the clips in leave_out give
+    none."""
+    out = []
+    for l in labels:
+        stem = l["clip"].rsplit(".", 1)[0]
+        if stem in leave_out:
+            continue
+        for col, reg, gf in CLIP_COLUMNS[name]:
+            v = (l.get(col) or "").strip()
+            if v in ("?", ""):
+                continue
+            v = 1 - int(v) if col == "mo" else int(v)
+            out += [(stem, t, reg, gf, v) for t in range(max(0, l["frame"] - spread), l["frame"] + spread + 1)]
+    return out
+
+
 def test_person(person, fraction=5):
     """Person-level split: a stable hash of the person's name."""
     return zlib.crc32(person.encode()) % fraction == 0

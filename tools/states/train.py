@@ -9,10 +9,12 @@ One command reproduces the committed model:
 Steps (each shows progress): list the images; landmarks + features with
 mien-states-features (the run time's own patch and LBP code, with mirror,
 shift/scale/rotation and brightness augmentation); labels from the datasets'
-own labels, the hand labels and a geometric teacher on the clear cases;
-linear SVMs one-vs-all (scikit-learn's LinearSVC, i.e. liblinear); the
+own labels, the hand labels and a geometric teacher on the clear cases, and
+the hand-labelled frames of the talking-head clips; linear SVMs one-vs-all (scikit-learn's LinearSVC, i.e. liblinear); the
 calibration of eq. 1-2 fitted by gradient descent; quantisation; the model
-file and a manifest with counts and held-out accuracy (person-level split)."""
+file and a manifest with counts and held-out accuracy (person-level split).
+With --leave-out-clips, also one model per clip trained without it, for
+evaluate.py's clip figures."""
 import argparse
 import json
 import os
@@ -50,6 +52,20 @@ SVM_C = {"eye_closed": 0.3}
 # people, their 471 hand labels, 15 asymmetric): balanced accuracy 0.375
 # without smirks, 0.567 at weight 0.1, 0.675 at 0.3, 0.542 at 1.
 SMIRK_WEIGHT = 0.3
+# The hand-labelled frames of the talking-head clips (../shared/data/labels/
+# videos.csv, which its README offers for training) are video-like faces that
+# the image sets lack: talking mouths with teeth, web-camera light. A labelled
+# frame's state is given to the frames within CLIP_SPREAD of it (1 for the
+# eyes: a blink lasts 3-5 frames), and each such record weighs CLIP_WEIGHT
+# image records. Both were fixed before any clip figure was measured; the
+# clip figures then come from models trained without the clip
+# (--leave-out-clips, evaluate.py --clip-models).
+CLIP_SPREAD = {"eye_closed": 1}
+CLIP_SPREAD_DEFAULT = 2
+CLIP_WEIGHT = 3.0
+# Person-level folds of the out-of-fold scores that the calibration is fitted
+# to (--calibration cv).
+CALIBRATION_FOLDS = 4
 REGION_ID = {"face": 0, "brows": 1, "eye_right": 2, "eye_left": 3, "mouth": 4}
 # Region layout: must equal states::defaultRegions() (the extractor used it).
 REGIONS = [  # region, anchor, size, grid, centreA, centreB, side, mirrored
@@ -261,6 +277,32 @@ def fit_calibration(scores, positive, bins=40, steps=4000, lr=0.5):
     return float(phi), float(psi)
 
 
+def fit_svm(x, pos, C, weight=None):
+    """Linear SVM of one class against the rest, the classes weighted equally."""
+    if weight is None:
+        return LinearSVC(C=C, class_weight="balanced", max_iter=3000, dual=False).fit(x, pos)
+    # Balanced as class_weight="balanced" is, but by the sums of the sample
+    # weights (equal to it when every weight is 1).
+    w = weight.copy()
+    w[pos] *= 0.5 * len(pos) / w[pos].sum()
+    w[~pos] *= 0.5 * len(pos) / w[~pos].sum()
+    return LinearSVC(C=C, max_iter=3000, dual=False).fit(x, pos, sample_weight=w)
+
+
+def out_of_fold_scores(x, pos, C, weight, group, folds=CALIBRATION_FOLDS):
+    """Each sample's SVM score from an SVM trained without its person
+    (person-level folds), as Platt advises for fitting the calibration: scores
+    of the training samples themselves are more separated than a new face's,
+    so a sigmoid fitted to them is too sure and its threshold too far from
+    the rare class."""
+    fold = np.array([zlib.crc32(p.encode()) // 5 % folds for p in group])
+    s = np.empty(len(pos))
+    for f in range(folds):
+        out = fold == f
+        s[out] = fit_svm(x[~out], pos[~out], C, None if weight is None else weight[~out]).decision_function(x[out])
+    return s
+
+
 # ---- quantisation and the model file ---------------------------------------
 
 def quantise(w, b, phi, psi, n_hist):
@@ -326,7 +368,7 @@ def synthetic_smirks(a, tool_key, listing):
     extractor, image list, warp code and count."""
     if a.smirks <= 0:
         lo, hi = sd.LBP_OFFSET["face"]
-        return np.zeros((0, hi - lo + len(sd.GEO)), dtype=np.float32), np.zeros(0, dtype=int)
+        return np.zeros((0, hi - lo + len(sd.GEO)), dtype=np.float32), np.zeros(0, dtype=int), np.zeros(0, dtype=str)
     import hashlib
     out = os.path.join(a.build, "smirks")
     feat_dir = os.path.join(out, "records")
@@ -343,12 +385,96 @@ def synthetic_smirks(a, tool_key, listing):
         log(f"      {len(made)} smirk images")
     srec = sd.load_records(os.path.join(feat_dir, "features.bin"))
     with open(os.path.join(out, "labels.csv")) as f:
-        lab = np.array([int(line.split(",")[2]) for line in list(f)[1:]])
+        fields = [line.split(",") for line in list(f)[1:]]
+    lab = np.array([int(v[2]) for v in fields])
+    source = np.array([v[1] for v in fields])  # the warped face's person, for the folds
     y = lab[np.asarray(srec["item"])]
     y = np.where(np.asarray(srec["mirrored"]) > 0, -y, y)
     ok = (np.asarray(srec["valid"]) & sd.REGION_BIT["face"]) > 0
     log(f"      {int(ok.sum())} smirk records (asymmetry -1: {int(np.sum(y[ok] == -1))}, 1: {int(np.sum(y[ok] == 1))})")
-    return features(srec[ok], "face"), y[ok].astype(int)
+    return features(srec[ok], "face"), y[ok].astype(int), source[np.asarray(srec["item"])][ok]
+
+
+def clip_frames(a, tool_key):
+    """Feature records of every frame of the hand-labelled clips (stem ->
+    records, item = frame; frames without a face have none), extracted once
+    per extractor with mien-states-features video, as evaluate.py does."""
+    out = {}
+    for clip in sorted({l["clip"] for l in sd.video_labels(a.data)}):
+        stem = clip.rsplit(".", 1)[0]
+        d = os.path.join(a.build, "clips", stem)
+        key_path = os.path.join(d, "extractor.sha1")
+        if not (os.path.exists(key_path) and open(key_path).read() == tool_key):
+            log(f"      features of {clip}")
+            os.makedirs(d, exist_ok=True)
+            subprocess.run([a.features_tool, "video", os.path.join(a.data, "videos", clip), d], check=True,
+                           capture_output=True)
+            open(key_path, "w").write(tool_key)
+        out[stem] = sd.load_records(os.path.join(d, "features.bin"))
+    return out
+
+
+def clip_samples(a, clips, name, leave_out):
+    """(X, y, weight, clip) of one classifier from the labelled clip frames
+    and their neighbours (CLIP_SPREAD), leaving out the clips named."""
+    xs, ys, cs = [], [], []
+    at = {stem: {int(f): i for i, f in enumerate(np.asarray(rec["item"]))} for stem, rec in clips.items()}
+    for stem, frame, reg, gf, v in sd.clip_training_labels(sd.video_labels(a.data), name,
+                                                            CLIP_SPREAD.get(name, CLIP_SPREAD_DEFAULT), leave_out):
+        i = at.get(stem, {}).get(frame)
+        if i is not None and clips[stem]["valid"][i] & sd.REGION_BIT[reg]:
+            xs.append(features(clips[stem][i:i + 1], reg, gf))
+            ys.append(v)
+            cs.append(stem)
+    if not xs:
+        return np.zeros((0, 0), np.float32), np.zeros(0, int), np.zeros(0), np.zeros(0, str)
+    return np.concatenate(xs), np.array(ys), np.full(len(ys), CLIP_WEIGHT), np.array(cs)
+
+
+def train_classifiers(a, rec, labels, person, train, smirks, clips, leave_out, quiet=False):
+    """The SVMs of every classifier, trained on the records in the mask
+    train, the synthetic smirks (asymmetry only) and the clip frames of the
+    clips not left out; their calibration; quantised. Returns the models
+    and the training counts per class."""
+    say = (lambda m: None) if quiet else log
+    rng = np.random.default_rng(a.seed)
+    smirk_x, smirk_y, smirk_person = smirks
+    models, counts = {}, {}
+    for cid, name, region, classes in CLASSIFIERS:
+        t1 = time.time()
+        x, y, idx = samples(rec, labels, name, region, train)
+        weight = None
+        group = person[idx]
+        if name == "asymmetry" and len(smirk_y):
+            weight = np.concatenate([np.ones(len(y)), np.full(len(smirk_y), SMIRK_WEIGHT)])
+            x, y = np.concatenate([x, smirk_x]), np.concatenate([y, smirk_y])
+            group = np.concatenate([group, smirk_person])
+        keep = cap_per_class(y, a.cap, rng)
+        x, y, group = x[keep], y[keep], group[keep]
+        weight = None if weight is None else weight[keep]
+        cx, cy, cw, cg = clip_samples(a, clips, name, leave_out)
+        if len(cy):
+            weight = np.concatenate([np.ones(len(y)) if weight is None else weight, cw])
+            x, y, group = np.concatenate([x, cx]), np.concatenate([y, cy]), np.concatenate([group, cg])
+        say(f"[3/5] {name}: {len(y)} training samples ({len(cy)} clip frames) " +
+            ", ".join(f"{c}: {int((y == c).sum())}" for c in classes))
+        svms = []
+        binary = len(classes) == 2
+        C = SVM_C.get(name, a.C)
+        for c in ([1] if binary else classes):
+            pos = y == c
+            clf = fit_svm(x, pos, C, weight)
+            s = clf.decision_function(x)
+            if a.calibration == "cv":
+                phi, psi = fit_calibration(out_of_fold_scores(x, pos, C, weight, group), pos)
+            else:
+                phi, psi = fit_calibration(s, pos)
+            svms.append(quantise(clf.coef_[0], clf.intercept_[0], phi, psi, x.shape[1] - 12))
+            say(f"      svm {c}: train acc {np.mean((s > 0) == pos):.3f}, phi {phi:.3f} psi {psi:.3f}, "
+                f"{time.time() - t1:.0f} s")
+        models[name] = svms
+        counts[name] = {str(c): int((y == c).sum()) for c in classes}
+    return models, counts
 
 
 def main():
@@ -366,8 +492,14 @@ def main():
                          "as the eye teacher; the committed model does not use them (docs/state-model.md)")
     ap.add_argument("--smirks", type=int, default=2000,
                     help="synthetic smirks for the asymmetry classifier at most (warp_faces.py; 0: none)")
+    ap.add_argument("--calibration", choices=["cv", "train"], default="train",
+                    help="fit eq. 1-2 to out-of-fold scores (person-level folds) or to the training scores")
+    ap.add_argument("--no-clips", dest="clips", action="store_false",
+                    help="train without the hand-labelled clip frames (CLIP_WEIGHT)")
+    ap.add_argument("--leave-out-clips", action="store_true",
+                    help="also train one model per labelled clip without that clip's frames, in "
+                         "BUILD/clip_models/STEM/ (evaluate.py --clip-models: clip figures on unseen clips)")
     a = ap.parse_args()
-    rng = np.random.default_rng(a.seed)
     t0 = time.time()
 
     rows = sd.image_list(a.data)
@@ -398,7 +530,11 @@ def main():
     # Person-level split; the smile set has no identities, so it only trains.
     test = np.array([sd.test_person(p) for p in person]) & (dataset != "smiles")
     log(f"      {len(rec)} records, {len(set(person[test]))} held-out people, {time.time() - t0:.0f} s")
-    smirk_x, smirk_y = synthetic_smirks(a, tool_key, listing)
+    smirks = synthetic_smirks(a, tool_key, listing)
+    smirk_y = smirks[1]
+    clips = clip_frames(a, tool_key) if a.clips else {}
+    if clips:
+        log(f"      labelled clips: {', '.join(clips)} ({sum(len(r) for r in clips.values())} frames with a face)")
 
     log("[2/5] labels (dataset labels, hand labels, geometric teacher)")
     hand = sd.hand_labels(a.data)
@@ -416,41 +552,16 @@ def main():
                                hand_labelled_images=len(hand),
                                eye_teacher=(f"MediaPipe EAR < {MP_EAR_CLOSED} closed, > {MP_EAR_OPEN} open on "
                                             f"{len(mp_eyes)} images, dlib EAR elsewhere") if mp_eyes else "dlib EAR",
-                               synthetic_smirk_records=int(len(smirk_y)), classifiers={})
-    for cid, name, region, classes in CLASSIFIERS:
-        t1 = time.time()
-        x, y, idx = samples(rec, labels, name, region, ~test)
-        weight = None
-        if name == "asymmetry" and len(smirk_y):
-            weight = np.concatenate([np.ones(len(y)), np.full(len(smirk_y), SMIRK_WEIGHT)])
-            x, y = np.concatenate([x, smirk_x]), np.concatenate([y, smirk_y])
-        keep = cap_per_class(y, a.cap, rng)
-        x, y = x[keep], y[keep]
-        weight = None if weight is None else weight[keep]
-        log(f"[3/5] {name}: {len(y)} training samples " +
-            ", ".join(f"{c}: {int((y == c).sum())}" for c in classes))
-        svms = []
-        binary = len(classes) == 2
-        for c in ([1] if binary else classes):
-            pos = y == c
-            if weight is None:
-                clf = LinearSVC(C=SVM_C.get(name, a.C), class_weight="balanced", max_iter=3000, dual=False)
-                clf.fit(x, pos)
-            else:
-                # Balanced as class_weight="balanced" is, but by the sums of
-                # the sample weights (equal to it when every weight is 1).
-                w = weight.copy()
-                w[pos] *= 0.5 * len(y) / w[pos].sum()
-                w[~pos] *= 0.5 * len(y) / w[~pos].sum()
-                clf = LinearSVC(C=SVM_C.get(name, a.C), max_iter=3000, dual=False)
-                clf.fit(x, pos, sample_weight=w)
-            s = clf.decision_function(x)
-            phi, psi = fit_calibration(s, pos)
-            svms.append(quantise(clf.coef_[0], clf.intercept_[0], phi, psi, x.shape[1] - 12))
-            log(f"      svm {c}: train acc {np.mean((s > 0) == pos):.3f}, phi {phi:.3f} psi {psi:.3f}, "
-                f"{time.time() - t1:.0f} s")
-        models[name] = svms
-        manifest["classifiers"][name] = dict(train_counts={str(c): int((y == c).sum()) for c in classes})
+                               synthetic_smirk_records=int(len(smirk_y)),
+                               clip_frames=(f"hand-labelled frames of {', '.join(clips)} and the frames within "
+                                            f"{CLIP_SPREAD_DEFAULT} of them ({CLIP_SPREAD} for the eyes), weighted "
+                                            f"{CLIP_WEIGHT}") if clips else "none",
+                               calibration=(f"eq. 1-2 fitted to out-of-fold scores ({CALIBRATION_FOLDS} person-level "
+                                            "folds)" if a.calibration == "cv" else
+                                            "eq. 1-2 fitted to the training scores"), classifiers={})
+    models, counts = train_classifiers(a, rec, labels, person, ~test, smirks, clips, ())
+    for name, c in counts.items():
+        manifest["classifiers"][name] = dict(train_counts=c)
 
     os.makedirs(a.out, exist_ok=True)
     model_path = os.path.join(a.out, "state_model.bin")
@@ -504,6 +615,14 @@ def main():
     manifest["model_crc32"] = f"{zlib.crc32(open(model_path, 'rb').read()) & 0xFFFFFFFF:08x}"
     with open(os.path.join(a.out, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=1)
+    if a.leave_out_clips:
+        for stem in clips:
+            t1 = time.time()
+            loco, _ = train_classifiers(a, rec, labels, person, ~test, smirks, clips, (stem,), quiet=True)
+            path = os.path.join(a.build, "clip_models", stem, "state_model.bin")
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            write_model(path, loco)
+            log(f"      without {stem}: {path}, {time.time() - t1:.0f} s")
     log(f"done in {time.time() - t0:.0f} s")
 
 

@@ -1,8 +1,11 @@
 // The face-state stage with the committed model on a real talking-head clip
-// of a person the training never saw (shared data, d10: talking with raised
-// brows), landmarks from dlib: states are read on every tracked frame, the
-// transition prior removes flips, templates answer part of the patches, and
-// the mouth-closed classifier agrees with the hand labels.
+// (shared data, d10: talking with raised brows), landmarks from dlib: states
+// are read on every tracked frame, the transition prior removes flips,
+// templates answer part of the patches, and the mouth-closed classifier
+// agrees with the hand labels. The committed model trains on the clips'
+// labelled frames, d10's among them (tools/states/train.py, CLIP_WEIGHT), so
+// this checks that the chain reads the states; the figures on clips no model
+// saw are evaluate.py --clip-models' (config/states/evaluation.md).
 
 #include <gtest/gtest.h>
 

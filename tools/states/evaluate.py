@@ -26,6 +26,7 @@ from PIL import Image, ImageDraw
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import states_data as sd  # noqa: E402
+from mediapipe_baseline import auc as mb_auc, scores as mb_scores  # noqa: E402
 
 STATES = ["fr", "el", "er", "emo", "shp", "clo", "asym"]
 NAMES = {"fr": "brow frown", "el": "eye closed L", "er": "eye closed R", "emo": "mouth emotion",
@@ -106,6 +107,8 @@ def compare(a, labels, clip_pred):
     the clip frames, and the images of held-out people."""
     base = read_keyed(a.baseline)
     held = read_keyed(a.heldout_predictions or os.path.join(a.build, "heldout_predictions.csv"))
+    measures_path = a.baseline_measures or os.path.join(os.path.dirname(a.baseline), "measures.csv")
+    measures = sd.load_mediapipe_measures(measures_path) if os.path.exists(measures_path) else {}
     truth = {}
     for l in labels:
         truth[f"{l['clip']}:{l['frame']}"] = {c: l[c] for c in sd.LABEL_COLUMNS}
@@ -119,11 +122,16 @@ def compare(a, labels, clip_pred):
             ("asym", "asymmetry", [-1, 0, 1])]
     out = ["\n## Side by side: mien (C3) and MediaPipe face mesh with geometric rules\n",
            "Same items, both found the face; hand labels of the clip frames and of held-out people's images. "
-           "Balanced accuracy; in brackets the recall of the rare classes (-1 and 1, or 1).\n",
-           "| state | set | items (per class) | mien | MediaPipe rules |", "|---|---|---|---|---|"]
+           "Balanced accuracy; in brackets the recall of the rare classes (-1 and 1, or 1). AUC: how well "
+           "each rare class is told from class 0 whatever the threshold (1 perfect, 0.5 chance), from mien's "
+           "probability of the class (C1: the classifiers alone) and from the "
+           "measure behind MediaPipe's rule (mediapipe_baseline.scores; for asymmetry the corner heights "
+           "only, not the wink).\n",
+           "| state | set | items (per class) | mien | MediaPipe rules | AUC mien | AUC MediaPipe |",
+           "|---|---|---|---|---|---|---|"]
     for col, title, classes in cols:
         for set_name, is_clip in (("clips", True), ("images", False)):
-            t, pm, pb = [], [], []
+            t, pm, pb, keys = [], [], [], []
             for key, codes in truth.items():
                 if (":" in key) != is_clip:
                     continue
@@ -134,16 +142,38 @@ def compare(a, labels, clip_pred):
                 t.append(int(v))
                 pm.append(int(m))
                 pb.append(int(b[col]))
+                keys.append(key)
             if not t:
                 continue
             t, pm, pb = map(np.array, (t, pm, pb))
+
+            def aucs(score):
+                """AUC of each rare class against class 0, or '-' where a
+                score is missing for an item."""
+                parts = []
+                for c in (c for c in classes if c != 0 and np.any(t == c)):
+                    s = [score(k, c) for k in keys]
+                    if any(v is None for v in s):
+                        return "-"
+                    s = np.array(s)
+                    parts.append(f"{c:+d}: {mb_auc(list(s[t == c]), list(s[t == 0])):.3f}")
+                return ", ".join(parts) or "-"
+
+            def mien_score(k, c):
+                v = mien.get(k, {}).get(f"{col}_p{c}", "")
+                return float(v) if v else None
+
+            def mp_score(k, c):
+                m = measures.get(k)
+                return None if m is None else mb_scores(m)[col] * (1 if c > 0 else -1)
 
             def cell(p):
                 rec = {c: np.mean(p[t == c] == c) for c in classes if np.any(t == c)}
                 rare = " ".join(f"{c:+d}: {100 * rec[c]:.0f} %" for c in classes if c != 0 and c in rec)
                 return f"{100 * np.mean(list(rec.values())):.1f} % ({rare})"
             counts = [int(np.sum(t == c)) for c in classes]
-            out.append(f"| {title} | {set_name} | {len(t)} {counts} | {cell(pm)} | {cell(pb)} |")
+            out.append(f"| {title} | {set_name} | {len(t)} {counts} | {cell(pm)} | {cell(pb)} | "
+                       f"{aucs(mien_score)} | {aucs(mp_score) if measures else '-'} |")
     return out
 
 
@@ -161,6 +191,8 @@ def main():
     ap.add_argument("--reuse", action="store_true", help="use existing video runs in BUILD/videos")
     ap.add_argument("--baseline", help="per-item predictions of tools/states/mediapipe_baseline.py "
                     "(report --predictions), compared item by item")
+    ap.add_argument("--baseline-measures", help="mediapipe_baseline.py's measures (for the AUC; default: "
+                    "measures.csv beside --baseline)")
     ap.add_argument("--heldout-predictions", help="train.py's BUILD/heldout_predictions.csv "
                     "(default: in --build)")
     a = ap.parse_args()
@@ -235,9 +267,15 @@ def main():
         for l in mine:
             r = by_frame.get(l["frame"])
             if r is not None and r["face"] == "1":
-                clip_pred[f"{clip}:{l['frame']}"] = {
+                # C3's states, and C1's probabilities of the rare classes
+                # (for the AUC), in image terms.
+                pr = {f"{c}_p{k}": f"{int(r[f'c1_p_{v}']) / 16384:.4f}" for c, k, v in (
+                    ("ecl", 1, "er"), ("ecr", 1, "el"), ("mo", 1, "open"), ("fr", 1, "fr"),
+                    ("emo", -1, "emo-1"), ("emo", 1, "emo1"), ("shp", -1, "shp-1"), ("shp", 1, "shp1"),
+                    ("asym", -1, "asym-1"), ("asym", 1, "asym1"))}
+                clip_pred[f"{clip}:{l['frame']}"] = dict(pr, **{
                     "ecl": r["c3_er"], "ecr": r["c3_el"], "mo": str(1 - int(r["c3_clo"])),
-                    "emo": r["c3_emo"], "shp": r["c3_shp"], "fr": r["c3_fr"], "asym": r["c3_asym"]}
+                    "emo": r["c3_emo"], "shp": r["c3_shp"], "fr": r["c3_fr"], "asym": r["c3_asym"]})
         for l in mine:
             r = by_frame.get(l["frame"])
             if r is None or r["face"] != "1":

@@ -12,7 +12,8 @@
 //   mien-states-features video CLIP OUT_DIR [--model M] [--every K] [--prior P]
 //       Tracks the face through the clip; features.bin for every K-th frame
 //       (default 1), and with a model the states of C1, C2 and C3 for every
-//       frame (states.csv) plus template statistics. P: how C2 and C3 use
+//       frame (states.csv, with C1's probability of each rare class) plus
+//       template statistics. P: how C2 and C3 use
 //       the transition prior, filtered (default) or observed (eq. 4 as
 //       written; states::StatePrior).
 //   mien-states-features score FEATURES MODEL OUT_CSV
@@ -306,7 +307,12 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
       states << ',' << c << '_' << s;
     states << ',' << c << "_valid";
   }
-  states << ",c3_templates\n";
+  // C1's probability of each rare class (Q1_14 raw), for threshold-free
+  // comparisons: frown, eyes closed, corners down / smile, pouty /
+  // stretched, mouth open (the closed classifier's "no"), askew right / left.
+  states << ",c3_templates,c1_p_fr,c1_p_el,c1_p_er,c1_p_emo-1,c1_p_emo1,c1_p_shp-1,c1_p_shp1,c1_p_"
+            "open,"
+            "c1_p_asym-1,c1_p_asym1\n";
   std::optional<reference::Landmarks> tracked;
   cv::Mat bgr, grey;
   double usSum = 0;
@@ -323,6 +329,7 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
       rec.item = frame;
       writeRecord(feat, rec);
     }
+    StateOutput c1;
     for (auto& r : recognisers) {
       StateOutput o;
       if (lm) {
@@ -340,9 +347,19 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
       states << ',' << int(s.browFrown) << ',' << int(s.eyeClosedLeft) << ','
              << int(s.eyeClosedRight) << ',' << int(s.mouthEmotion) << ',' << int(s.mouthShape)
              << ',' << int(s.mouthClosed) << ',' << int(s.asymmetry) << ',' << int(o.validMask);
+      if (&r == &recognisers.front()) c1 = o;
       if (&r == &recognisers.back()) states << ',' << int(o.templateMask);
     }
-    if (recognisers.empty()) states << ",,,,,,,,,,,,,,,,,,,,,,,,,";
+    if (recognisers.empty()) {
+      states << ",,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,";
+    } else {
+      const auto p = [&c1](StateId s, int k) { return c1.probs[size_t(s)][size_t(k)].raw(); };
+      states << ',' << p(StateId::BrowFrown, 1) << ',' << p(StateId::EyeClosedLeft, 1) << ','
+             << p(StateId::EyeClosedRight, 1) << ',' << p(StateId::MouthEmotion, 0) << ','
+             << p(StateId::MouthEmotion, 2) << ',' << p(StateId::MouthShape, 0) << ','
+             << p(StateId::MouthShape, 2) << ',' << p(StateId::MouthClosed, 0) << ','
+             << p(StateId::Asymmetry, 0) << ',' << p(StateId::Asymmetry, 2);
+    }
     states << '\n';
   }
   if (!recognisers.empty()) {

@@ -354,6 +354,19 @@ def table(y, pred, classes):
                 confusion=cm.tolist())
 
 
+def rare_probability_fields(name, col, left_eye=False):
+    """(class in image terms, score column) of each rare class of a label
+    column: 1 for the binary ones (for "mo", open: the closed classifier's
+    class 0), -1 and 1 for the three-class ones."""
+    if name == "eye_closed":
+        return [(1, "eye_left_1" if left_eye else "eye_closed_1")]
+    if col == "mo":
+        return [(1, "mouth_closed_0")]
+    if name == "brow_frown":
+        return [(1, "brow_frown_1")]
+    return [(-1, f"{name}_0"), (1, f"{name}_2")]
+
+
 def predict_from_scores(sc, name, classes, left_eye=False):
     if left_eye:
         p = np.stack([sc["eye_left_0"], sc["eye_left_1"]], axis=1)
@@ -598,6 +611,10 @@ def main():
                    "mouth_shape": "shp", "mouth_closed": "mo", "asymmetry": "asym"}[key]
             shown = np.where((valid & sd.REGION_BIT[reg]) > 0, pred, 99)
             pred_cols[col] = ["?" if v == 99 else str(1 - v if col == "mo" else v) for v in shown]
+            # The probability of each rare class in image terms, for
+            # threshold-free comparisons (evaluate.py's AUC).
+            for c, field in rare_probability_fields(name, col, left):
+                pred_cols[f"{col}_p{c}"] = [f"{p / 16384:.4f}" if v != 99 else "" for v, p in zip(shown, sc[field])]
         t = table(np.concatenate(ys), np.concatenate(ps), classes)
         th = table(np.concatenate(hy), np.concatenate(hp), classes)
         manifest["classifiers"][name]["held_out"] = t
@@ -607,7 +624,7 @@ def main():
         log(f"        hand-labelled only: {th['samples']} samples {th['per_class']}, accuracy "
             f"{th['accuracy']:.4f}, balanced {th['balanced_accuracy']:.4f}, confusion {th['confusion']}")
     with open(os.path.join(a.build, "heldout_predictions.csv"), "w") as f:
-        cols = sd.LABEL_COLUMNS
+        cols = sd.LABEL_COLUMNS + [c for c in pred_cols if c not in sd.LABEL_COLUMNS]
         f.write("key," + ",".join(cols) + "\n")
         for k, nm in enumerate(names):
             f.write(nm + "," + ",".join(pred_cols[c][k] for c in cols) + "\n")

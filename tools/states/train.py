@@ -10,10 +10,11 @@ Steps (each shows progress): list the images; landmarks + features with
 mien-states-features (the run time's own patch and LBP code, with mirror,
 shift/scale/rotation and brightness augmentation); labels from the datasets'
 own labels, the hand labels and a geometric teacher on the clear cases, and
-the hand-labelled frames of the talking-head clips; linear SVMs one-vs-all (scikit-learn's LinearSVC, i.e. liblinear); the
-calibration of eq. 1-2 fitted by gradient descent; quantisation; the model
-file and a manifest with counts and held-out accuracy (person-level split).
-With --leave-out-clips, also one model per clip trained without it, for
+the hand-labelled frames of the talking-head clips; linear SVMs one-vs-all
+(scikit-learn's LinearSVC, i.e. liblinear); the calibration of eq. 1-2
+fitted by gradient descent; quantisation; the model file and a manifest
+with counts and held-out accuracy (person-level split). With
+--leave-out-clips, also one model per clip trained without it, for
 evaluate.py's clip figures."""
 import argparse
 import json
@@ -567,7 +568,7 @@ def main():
                                             f"{len(mp_eyes)} images, dlib EAR elsewhere") if mp_eyes else "dlib EAR",
                                synthetic_smirk_records=int(len(smirk_y)),
                                clip_frames=(f"hand-labelled frames of {', '.join(clips)} and the frames within "
-                                            f"{CLIP_SPREAD_DEFAULT} of them ({CLIP_SPREAD} for the eyes), weighted "
+                                            f"{CLIP_SPREAD_DEFAULT} of them ({CLIP_SPREAD['eye_closed']} for the eyes), weighted "
                                             f"{CLIP_WEIGHT}") if clips else "none",
                                calibration=(f"eq. 1-2 fitted to out-of-fold scores ({CALIBRATION_FOLDS} person-level "
                                             "folds)" if a.calibration == "cv" else

@@ -3,7 +3,8 @@
 a wrong merge would silently break (tools/states/): the synthetic smirk
 raises the corner its label names, in image terms; hand labels that
 disagree become unclear; a project label "smile, shape normal" is read as
-shape unclear; the clip labels reach the right eye, sign and frames. Exits 77 when numpy, scipy or Pillow are missing."""
+shape unclear; the clip labels reach the right eye, sign and frames, and
+the project's own clip labels never override the shared ones. Exits 77 when numpy, scipy or Pillow are missing."""
 import os
 import sys
 import tempfile
@@ -108,9 +109,29 @@ def test_clip_labels():
     check({v for *_, v in sd.clip_training_labels(labels, "asymmetry", 0)} == {-1, 0}, "asymmetry keeps its sign")
 
 
+def test_video_labels():
+    import json
+    with tempfile.TemporaryDirectory() as d:
+        os.makedirs(os.path.join(d, "labels"))
+        json.dump([{"clip": "d1.mp4", "frame": 2}, {"clip": "d1.mp4", "frame": 9}],
+                  open(os.path.join(d, "labels", "frames.json"), "w"))
+        with open(os.path.join(d, "labels", "videos.csv"), "w") as f:
+            f.write("# shared\nid,ecl,ecr,mo,emo,shp,fr,asym\n0,0,0,1,0,0,0,0\n1,1,0,0,0,0,0,0\n")
+        extra = os.path.join(d, "ours.csv")
+        with open(extra, "w") as f:
+            f.write("# ours\nclip,frame,ecl,ecr,mo,emo,shp,fr,asym\nd1.mp4,5,0,1,0,1,1,0,1\nd1.mp4,9,0,0,0,0,0,0,0\n")
+        got = {(l["clip"], l["frame"]): l for l in sd.video_labels(d, extra)}
+        check(sorted(got) == [("d1.mp4", 2), ("d1.mp4", 5), ("d1.mp4", 9)], f"shared and own frames: {sorted(got)}")
+        check(got[("d1.mp4", 9)]["ecl"] == "1", "a frame both files label keeps the shared codes")
+        check(got[("d1.mp4", 5)]["asym"] == "1" and isinstance(got[("d1.mp4", 5)]["frame"], int),
+              "an own frame reads with its codes and an integer frame")
+        check(len(sd.video_labels(d, None)) == 2, "without the own file, the shared labels alone")
+
+
 test_smirk()
 test_hand_labels()
 test_clip_labels()
+test_video_labels()
 if failures:
     print(f"{len(failures)} failed")
     sys.exit(1)

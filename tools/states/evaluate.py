@@ -225,7 +225,8 @@ def main():
     total_flips = {"c1": 0, "c2": 0, "c3": 0}
     frames_total, hits, misses = 0, 0, 0
     clip_pred = {}
-    out.append("\n## Talking-head clips (hand labels every 7th frame; " +
+    out.append("\n## Talking-head clips (hand labels: the shared data's every 7th frame and the project's 3 "
+               "frames after each, tools/states/labels/clips/frames.csv; " +
                ("each clip run by a model trained without it)\n" if a.clip_models else
                 "people not in the training data)\n"))
     out.append(f"C2 and C3 read the transition prior as '{a.prior}' (states::StatePrior: 'observed' is eq. 4 as "

@@ -14,8 +14,10 @@ evaluated on, so that the two can be put side by side.
         [--heldout-only] --out build/mp/report.md
 
 `measure` runs the mesh (refine_landmarks=True, max_num_faces=1) on
-  - every labelled clip frame (labels/frames.json: frame = 0-based index of
-    the frame as OpenCV reads the clip, as mien-states-features counts it).
+  - every labelled clip frame (states_data.video_labels: the shared
+    labels/frames.json and the project's tools/states/labels/clips/frames.csv;
+    frame = 0-based index of the frame as OpenCV reads the clip, as
+    mien-states-features counts it).
     The clips are played through in the mesh's video mode
     (static_image_mode=False: detection once, then tracking), as one would run
     it on a camera; --clip-mode static treats each labelled frame alone;
@@ -88,7 +90,6 @@ neutral value plus or minus a round margin in IOD units.
 import argparse
 import csv
 import glob
-import json
 import math
 import os
 import sys
@@ -232,9 +233,8 @@ def cmd_measure(a):
         return r
 
     # Clip frames.
-    frames = json.load(open(os.path.join(a.data, "labels", "frames.json")))
     wanted = {}
-    for fr in frames:
+    for fr in sd.video_labels(a.data):
         wanted.setdefault(fr["clip"], set()).add(int(fr["frame"]))
     t0 = time.process_time()
     for clip in sorted(wanted):

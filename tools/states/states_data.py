@@ -125,7 +125,13 @@ def hand_labels(data, labels_dir=LABELS_DIR):
     return out
 
 
-def video_labels(data):
+CLIP_LABELS = os.path.join(LABELS_DIR, "clips", "frames.csv")
+
+
+def video_labels(data, extra=CLIP_LABELS):
+    """Hand labels of clip frames: the shared ones (labels/videos.csv, every
+    7th frame from frame 2) and the project's own (extra: clip, frame and the
+    same codes; frames the shared file labels keep the shared codes)."""
     import json
     frames = json.load(open(os.path.join(data, "labels", "frames.json")))
     with open(os.path.join(data, "labels", "videos.csv")) as f:
@@ -134,6 +140,11 @@ def video_labels(data):
     for r in csv.DictReader(lines):
         fr = frames[int(r["id"])]
         out.append(dict(r, clip=fr["clip"], frame=fr["frame"]))
+    if extra and os.path.exists(extra):
+        seen = {(l["clip"], l["frame"]) for l in out}
+        for r in _read_csv(extra):
+            if (r["clip"], int(r["frame"])) not in seen:
+                out.append(dict(r, frame=int(r["frame"])))
     return out
 
 

@@ -34,6 +34,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -308,11 +309,21 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
     states << ',' << c << "_valid";
   }
   // C1's probability of each rare class (Q1_14 raw), for threshold-free
-  // comparisons: frown, eyes closed, corners down / smile, pouty /
-  // stretched, mouth open (the closed classifier's "no"), askew right / left.
-  states << ",c3_templates,c1_p_fr,c1_p_el,c1_p_er,c1_p_emo-1,c1_p_emo1,c1_p_shp-1,c1_p_shp1,c1_p_"
-            "open,"
-            "c1_p_asym-1,c1_p_asym1\n";
+  // comparisons; the mouth is "open" where the closed classifier says no.
+  struct RareClass {
+    const char* column;
+    StateId state;
+    int index;  // class index: binary no/yes, tristate -1/0/1
+  };
+  static constexpr RareClass kRare[] = {
+      {"fr", StateId::BrowFrown, 1},      {"el", StateId::EyeClosedLeft, 1},
+      {"er", StateId::EyeClosedRight, 1}, {"emo-1", StateId::MouthEmotion, 0},
+      {"emo1", StateId::MouthEmotion, 2}, {"shp-1", StateId::MouthShape, 0},
+      {"shp1", StateId::MouthShape, 2},   {"open", StateId::MouthClosed, 0},
+      {"asym-1", StateId::Asymmetry, 0},  {"asym1", StateId::Asymmetry, 2}};
+  states << ",c3_templates";
+  for (const RareClass& k : kRare) states << ",c1_p_" << k.column;
+  states << '\n';
   std::optional<reference::Landmarks> tracked;
   cv::Mat bgr, grey;
   double usSum = 0;
@@ -351,14 +362,11 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
       if (&r == &recognisers.back()) states << ',' << int(o.templateMask);
     }
     if (recognisers.empty()) {
-      states << ",,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,";
+      // Without a model: empty state, valid, template and probability cells.
+      states << std::string(3 * (kStateCount + 1) + 1 + std::size(kRare), ',');
     } else {
-      const auto p = [&c1](StateId s, int k) { return c1.probs[size_t(s)][size_t(k)].raw(); };
-      states << ',' << p(StateId::BrowFrown, 1) << ',' << p(StateId::EyeClosedLeft, 1) << ','
-             << p(StateId::EyeClosedRight, 1) << ',' << p(StateId::MouthEmotion, 0) << ','
-             << p(StateId::MouthEmotion, 2) << ',' << p(StateId::MouthShape, 0) << ','
-             << p(StateId::MouthShape, 2) << ',' << p(StateId::MouthClosed, 0) << ','
-             << p(StateId::Asymmetry, 0) << ',' << p(StateId::Asymmetry, 2);
+      for (const RareClass& k : kRare)
+        states << ',' << c1.probs[size_t(k.state)][size_t(k.index)].raw();
     }
     states << '\n';
   }

@@ -409,12 +409,13 @@ def synthetic_smirks(a, tool_key, listing):
     return features(srec[ok], "face"), y[ok].astype(int), source[np.asarray(srec["item"])][ok]
 
 
-def clip_frames(a, tool_key):
-    """Feature records of every frame of the hand-labelled clips (stem ->
-    records, item = frame; frames without a face have none), extracted once
-    per extractor with mien-states-features video, as evaluate.py does."""
+def clip_frames(a, tool_key, labels):
+    """Feature records of every frame of the hand-labelled clips: stem ->
+    (records, frame -> record index; frames without a face have none),
+    extracted once per extractor with mien-states-features video, as
+    evaluate.py does."""
     out = {}
-    for clip in sorted({l["clip"] for l in sd.video_labels(a.data)}):
+    for clip in sorted({l["clip"] for l in labels}):
         stem = clip.rsplit(".", 1)[0]
         d = os.path.join(a.build, "clips", stem)
         key_path = os.path.join(d, "extractor.sha1")
@@ -424,20 +425,22 @@ def clip_frames(a, tool_key):
             subprocess.run([a.features_tool, "video", os.path.join(a.data, "videos", clip), d], check=True,
                            capture_output=True)
             open(key_path, "w").write(tool_key)
-        out[stem] = sd.load_records(os.path.join(d, "features.bin"))
+        rec = sd.load_records(os.path.join(d, "features.bin"))
+        out[stem] = (rec, {int(f): i for i, f in enumerate(np.asarray(rec["item"]))})
     return out
 
 
-def clip_samples(a, clips, name, leave_out):
+def clip_samples(clips, labels, name, leave_out):
     """(X, y, weight, clip) of one classifier from the labelled clip frames
-    and their neighbours (CLIP_SPREAD), leaving out the clips named."""
+    (labels: states_data.video_labels) and their neighbours (CLIP_SPREAD),
+    leaving out the clips named."""
     xs, ys, cs = [], [], []
-    at = {stem: {int(f): i for i, f in enumerate(np.asarray(rec["item"]))} for stem, rec in clips.items()}
-    for stem, frame, reg, gf, v in sd.clip_training_labels(sd.video_labels(a.data), name,
-                                                            CLIP_SPREAD.get(name, CLIP_SPREAD_DEFAULT), leave_out):
-        i = at.get(stem, {}).get(frame)
-        if i is not None and clips[stem]["valid"][i] & sd.REGION_BIT[reg]:
-            xs.append(features(clips[stem][i:i + 1], reg, gf))
+    for stem, frame, reg, gf, v in sd.clip_training_labels(labels, name, CLIP_SPREAD.get(name, CLIP_SPREAD_DEFAULT),
+                                                            leave_out):
+        rec, at = clips.get(stem, (None, {}))
+        i = at.get(frame)
+        if i is not None and rec["valid"][i] & sd.REGION_BIT[reg]:
+            xs.append(features(rec[i:i + 1], reg, gf))
             ys.append(v)
             cs.append(stem)
     if not xs:
@@ -445,11 +448,11 @@ def clip_samples(a, clips, name, leave_out):
     return np.concatenate(xs), np.array(ys), np.full(len(ys), CLIP_WEIGHT), np.array(cs)
 
 
-def train_classifiers(a, rec, labels, person, train, smirks, clips, leave_out, quiet=False):
+def train_classifiers(a, rec, labels, person, train, smirks, clips, clip_labels, leave_out, quiet=False):
     """The SVMs of every classifier, trained on the records in the mask
-    train, the synthetic smirks (asymmetry only) and the clip frames of the
-    clips not left out; their calibration; quantised. Returns the models
-    and the training counts per class."""
+    train, the synthetic smirks (asymmetry only) and the labelled frames of
+    the clips not left out (clip_frames, video_labels); their calibration;
+    quantised. Returns the models and the training counts per class."""
     say = (lambda m: None) if quiet else log
     rng = np.random.default_rng(a.seed)
     smirk_x, smirk_y, smirk_person = smirks
@@ -466,7 +469,7 @@ def train_classifiers(a, rec, labels, person, train, smirks, clips, leave_out, q
         keep = cap_per_class(y, a.cap, rng)
         x, y, group = x[keep], y[keep], group[keep]
         weight = None if weight is None else weight[keep]
-        cx, cy, cw, cg = clip_samples(a, clips, name, leave_out)
+        cx, cy, cw, cg = clip_samples(clips, clip_labels, name, leave_out)
         if len(cy):
             weight = np.concatenate([np.ones(len(y)) if weight is None else weight, cw])
             x, y, group = np.concatenate([x, cx]), np.concatenate([y, cy]), np.concatenate([group, cg])
@@ -546,9 +549,11 @@ def main():
     log(f"      {len(rec)} records, {len(set(person[test]))} held-out people, {time.time() - t0:.0f} s")
     smirks = synthetic_smirks(a, tool_key, listing)
     smirk_y = smirks[1]
-    clips = clip_frames(a, tool_key) if a.clips else {}
+    clip_labels = sd.video_labels(a.data) if a.clips else []
+    clips = clip_frames(a, tool_key, clip_labels)
     if clips:
-        log(f"      labelled clips: {', '.join(clips)} ({sum(len(r) for r in clips.values())} frames with a face)")
+        log(f"      labelled clips: {', '.join(clips)} ({sum(len(r) for r, _ in clips.values())} frames with a face, "
+            f"{len(clip_labels)} labelled)")
 
     log("[2/5] labels (dataset labels, hand labels, geometric teacher)")
     hand = sd.hand_labels(a.data)
@@ -573,7 +578,7 @@ def main():
                                calibration=(f"eq. 1-2 fitted to out-of-fold scores ({CALIBRATION_FOLDS} person-level "
                                             "folds)" if a.calibration == "cv" else
                                             "eq. 1-2 fitted to the training scores"), classifiers={})
-    models, counts = train_classifiers(a, rec, labels, person, ~test, smirks, clips, ())
+    models, counts = train_classifiers(a, rec, labels, person, ~test, smirks, clips, clip_labels, ())
     for name, c in counts.items():
         manifest["classifiers"][name] = dict(train_counts=c)
 
@@ -636,7 +641,7 @@ def main():
     if a.leave_out_clips:
         for stem in clips:
             t1 = time.time()
-            loco, _ = train_classifiers(a, rec, labels, person, ~test, smirks, clips, (stem,), quiet=True)
+            loco, _ = train_classifiers(a, rec, labels, person, ~test, smirks, clips, clip_labels, (stem,), quiet=True)
             path = os.path.join(a.build, "clip_models", stem, "state_model.bin")
             os.makedirs(os.path.dirname(path), exist_ok=True)
             write_model(path, loco)

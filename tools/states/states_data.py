@@ -6,8 +6,12 @@ import zlib
 
 import numpy as np
 
+# The geometric measures in states::Geo order (firmware/core/states/geometry.h).
 GEO = ["ear_r", "ear_l", "lip_gap", "lip_height", "mouth_width", "corner_drop", "corner_tilt",
-       "brow_gap", "brow_height", "brow_tilt", "ear_diff", "mouth_offset"]
+       "brow_gap", "brow_height", "brow_tilt", "ear_diff", "mouth_offset",
+       "mouth_width_inner", "corner_lift", "lip_ratio", "corner_to_nose", "lower_lip_drop", "chin_raise",
+       "brow_inner_height", "brow_inner_to_eye"]
+NGEO = len(GEO)
 REGIONS = [("face", 2124), ("brows", 1475), ("eye_right", 1475), ("eye_left", 1475), ("mouth", 1475)]
 LBP_OFFSET = {}
 _o = 0
@@ -15,7 +19,7 @@ for _name, _n in REGIONS:
     LBP_OFFSET[_name] = (_o, _o + _n)
     _o += _n
 RECORD = np.dtype([("item", "<u4"), ("aug", "u1"), ("mirrored", "u1"), ("valid", "u1"), ("pad", "u1"),
-                   ("geo", "<i2", 12), ("geo_m", "<i2", 12), ("lbp", "u1", _o)])
+                   ("geo", "<i2", NGEO), ("geo_m", "<i2", NGEO), ("lbp", "u1", _o)])
 REGION_BIT = {name: 1 << i for i, (name, _) in enumerate(REGIONS)}
 
 
@@ -71,6 +75,14 @@ def image_list(data):
         for r in csv.DictReader(f):
             person = r["file"].rsplit("_", 1)[0]
             rows.append((os.path.join(faces, "expressions", r["file"]), True, "expressions", person, r["emotion"]))
+    jaffe = os.path.join(faces, "jaffe", "images")
+    if os.path.isdir(jaffe):
+        # KA.AN1.39.tiff: person KA, posed anger; every image is hand-labelled
+        # (tools/states/labels/jaffe.csv), which is what trains.
+        for name in sorted(os.listdir(jaffe)):
+            if name.lower().endswith(".tiff"):
+                rows.append((os.path.join(jaffe, name), False, "jaffe", "jaffe/" + name.split(".")[0],
+                             name.split(".")[1][:2]))
     for sub in ("smile", "nosmile"):
         for name in sorted(os.listdir(os.path.join(faces, "smiles", sub))):
             # No identities in this set: each image is its own "person".
@@ -126,26 +138,55 @@ def hand_labels(data, labels_dir=LABELS_DIR):
 
 
 CLIP_LABELS = os.path.join(LABELS_DIR, "clips", "frames.csv")
+MORE_CLIP_LABELS = os.path.join(LABELS_DIR, "clips", "more.csv")
 
 
-def video_labels(data, extra=CLIP_LABELS):
-    """Hand labels of clip frames: the shared ones (labels/videos.csv, every
-    7th frame from frame 2) and the project's own (extra: clip, frame and the
-    same codes; frames the shared file labels keep the shared codes)."""
+def video_labels(data, extra=CLIP_LABELS, more_extra=MORE_CLIP_LABELS):
+    """Hand labels of clip frames, clip names relative to videos/: the shared
+    ones (labels/videos.csv, every 7th frame from frame 2 of videos/*.mp4,
+    and labels/more.csv of videos/more/ where it exists) and the project's
+    own (extra and more_extra: clip, frame and the same codes; None: none);
+    a frame a shared file labels keeps the shared codes."""
     import json
-    frames = json.load(open(os.path.join(data, "labels", "frames.json")))
-    with open(os.path.join(data, "labels", "videos.csv")) as f:
-        lines = [l for l in f if not l.startswith("#")]
     out = []
-    for r in csv.DictReader(lines):
-        fr = frames[int(r["id"])]
-        out.append(dict(r, clip=fr["clip"], frame=fr["frame"]))
-    if extra and os.path.exists(extra):
-        seen = {(l["clip"], l["frame"]) for l in out}
-        for r in _read_csv(extra):
-            if (r["clip"], int(r["frame"])) not in seen:
-                out.append(dict(r, frame=int(r["frame"])))
+
+    def shared(csv_name, json_name, prefix):
+        path = os.path.join(data, "labels", csv_name)
+        if not os.path.exists(path):
+            return
+        frames = json.load(open(os.path.join(data, "labels", json_name)))
+        for r in _read_csv(path):
+            fr = frames[int(r["id"])]
+            out.append(dict(r, clip=prefix + fr["clip"], frame=fr["frame"]))
+
+    def own(path):
+        if path and os.path.exists(path):
+            seen = {(l["clip"], l["frame"]) for l in out}
+            for r in _read_csv(path):
+                if (r["clip"], int(r["frame"])) not in seen:
+                    out.append(dict(r, frame=int(r["frame"])))
+    shared("videos.csv", "frames.json", "")
+    shared("more.csv", "more_frames.json", "more/")
+    own(extra)
+    own(more_extra)
     return out
+
+
+def clip_stem(clip):
+    """A clip's name without folder or extension (more/lp_d5.mp4 -> lp_d5):
+    the key of its features under build/states/clips/."""
+    return os.path.basename(clip).rsplit(".", 1)[0]
+
+
+def clip_person(clip):
+    """The person a clip shows, for person-level splits of the clips: its
+    stem, except where two clips show one person (checked by eye)."""
+    stem = clip_stem(clip)
+    return SAME_PERSON.get(stem, stem)
+
+
+SAME_PERSON = {"mead_M003_level_1_happy_024": "mead_M003", "mead_M003_level_1_disgusted_015": "mead_M003",
+               "webcam_cap12_edit": "webcam_cap", "webcam_cap13_edit2": "webcam_cap"}
 
 
 # The clip labels' column for each classifier, with the region and the
@@ -165,7 +206,7 @@ def clip_training_labels(labels, name, spread, leave_out=()):
     none."""
     out = []
     for l in labels:
-        stem = l["clip"].rsplit(".", 1)[0]
+        stem = clip_stem(l["clip"])
         if stem in leave_out:
             continue
         for col, reg, gf in CLIP_COLUMNS[name]:

@@ -1,6 +1,7 @@
 #include "states/geometry.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "fixed/fixed_math.h"
 
@@ -63,11 +64,29 @@ GeoFeatures geoFeatures(const FacePoints& p) {
   g[int(Geo::BrowTilt)] = toGeo(roundDiv(left - right, 5));
   g[int(Geo::EyeAspectDiff)] = earR - earL;
   g[int(Geo::MouthOffset)] = toGeo(roundDiv(a(p, 48) + a(p, 54), 2) - a(p, 33));
+  const int64_t corners2 = b(p, 48) + b(p, 54);  // twice the corners' mean b
+  g[int(Geo::MouthWidthInner)] = toGeo(dist(p, 60, 64));
+  g[int(Geo::CornerLift)] = toGeo(roundDiv(b(p, 62) + b(p, 66) - corners2, 2));
+  g[int(Geo::LipRatio)] = ratio(dist(p, 51, 57), dist(p, 48, 54));
+  g[int(Geo::CornerToNose)] = toGeo(roundDiv(corners2 - 2 * b(p, 33), 2));
+  g[int(Geo::LowerLipDrop)] = toGeo(roundDiv(2 * b(p, 57) - corners2, 2));
+  g[int(Geo::ChinRaise)] = toGeo(b(p, 8) - b(p, 57));
+  g[int(Geo::BrowInnerHeight)] = toGeo(roundDiv(-b(p, 21) - b(p, 22), 2));
+  g[int(Geo::BrowInnerToEye)] = toGeo(roundDiv(b(p, 39) - b(p, 21) + b(p, 42) - b(p, 22), 2));
   GeoFeatures out{};
   for (int i = 0; i < kGeoCount; ++i) {
     out[i] = int16_t(std::clamp<int64_t>(g[i], -kGeoClampRaw, kGeoClampRaw));
   }
   return out;
+}
+
+GeoFeatures mirrorGeo(const GeoFeatures& g) {
+  GeoFeatures m = g;
+  std::swap(m[int(Geo::EyeAspectRight)], m[int(Geo::EyeAspectLeft)]);
+  for (Geo s : {Geo::CornerTilt, Geo::BrowTilt, Geo::EyeAspectDiff, Geo::MouthOffset}) {
+    m[int(s)] = int16_t(-m[int(s)]);
+  }
+  return m;
 }
 
 }  // namespace mien::states

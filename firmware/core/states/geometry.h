@@ -25,8 +25,17 @@ enum class Geo : uint8_t {
   BrowTilt,            // left brow height minus right
   EyeAspectDiff,       // right minus left eye aspect ratio
   MouthOffset,         // a of the corners' midpoint minus a of the nose base (33)
+  // Past the paper's Table III, for the person-relative stage (issue 15):
+  MouthWidthInner,  // |60-64|
+  CornerLift,       // lip midpoint b (62, 66) minus the corners' mean b: > 0 corners up
+  LipRatio,         // |51-57| / |48-54|: a pout is thick and narrow
+  CornerToNose,     // the corners' mean b minus b of the nose base (33)
+  LowerLipDrop,     // b57 minus the corners' mean b
+  ChinRaise,        // b8 - b57
+  BrowInnerHeight,  // the inner brow ends (21, 22) above the eye line: -mean b
+  BrowInnerToEye,   // mean of b39 - b21 and b42 - b22: inner brow above the inner eye corner
 };
-inline constexpr int kGeoCount = 12;
+inline constexpr int kGeoCount = 20;
 inline constexpr int kGeoClampRaw = 2048;
 inline constexpr int kGeoFractionBits = 8;
 
@@ -35,5 +44,12 @@ using GeoFeatures = std::array<int16_t, kGeoCount>;
 // From face-frame points (facePoints(); mirrored points give the mirrored
 // measures, which the left-eye patch uses).
 GeoFeatures geoFeatures(const FacePoints& points);
+
+// The measures of the mirrored face from those of the face: the two eyes'
+// aspect ratios swap, the left-minus-right measures (corner and brow tilt,
+// eye-aspect difference) and the mouth offset change sign. Equals
+// geoFeatures() of the mirrored points exactly (every measure is symmetric
+// in its rounding), so it also mirrors a difference or a median of measures.
+GeoFeatures mirrorGeo(const GeoFeatures& g);
 
 }  // namespace mien::states

@@ -251,10 +251,39 @@ TEST(StatesGeometry, MatchesDoubleReference) {
   e[9] = lb - rb;
   e[10] = e[0] - e[1];
   e[11] = (q[48].x + q[54].x) / 2 - q[33].x;
+  const double corners = (q[48].y + q[54].y) / 2;
+  e[12] = dist(60, 64);
+  e[13] = (q[62].y + q[66].y) / 2 - corners;
+  e[14] = dist(51, 57) / dist(48, 54);
+  e[15] = corners - q[33].y;
+  e[16] = q[57].y - corners;
+  e[17] = q[8].y - q[57].y;
+  e[18] = -(q[21].y + q[22].y) / 2;
+  e[19] = (q[39].y - q[21].y + q[42].y - q[22].y) / 2;
   const GeoFeatures g = geoFeatures(facePoints(lm, faceFrame(lm), false));
   for (int i = 0; i < kGeoCount; ++i) {
     // Q7_8 output: within 1.5 LSB (ratios of rounded lengths add a little).
     EXPECT_NEAR(g[i] / 256.0, e[i], 1.5 / 256) << "measure " << i;
+  }
+}
+
+TEST(StatesGeometry, MirroredMeasuresAreTheMeasuresOfTheMirroredFace) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.08, 0.08), roll(-0.4, 0.4);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Pose pose{200 + 40 * u(rng), 180 + 40 * u(rng), 60 + 200 * std::abs(u(rng)), roll(rng)};
+    auto face = canonicalFace();
+    for (auto& p : face) p = {p.x + u(rng), p.y + u(rng)};
+    Landmarks68 lm{};
+    for (int i = 0; i < kLandmarks; ++i) {
+      const P p = pose.toPixel(face[i]);
+      lm[i] = {fixed::Q15_16(p.x), fixed::Q15_16(p.y)};
+    }
+    const FaceFrame f = faceFrame(lm);
+    // Exactly: the person-relative stage mirrors medians and differences with it.
+    EXPECT_EQ(mirrorGeo(geoFeatures(facePoints(lm, f, false))),
+              geoFeatures(facePoints(lm, f, true)))
+        << trial;
   }
 }
 

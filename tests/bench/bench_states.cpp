@@ -1,6 +1,7 @@
 // The face-state stage (firmware/core/states) on the astronaut photo with
 // dlib's landmarks and the committed model: the whole stage per frame in
-// C1 / C2 / C3, and its kernels. Speed only; nothing is asserted.
+// C1 / C2 / C3 and the person-relative stage, and its kernels. Speed only;
+// nothing is asserted.
 //   build/release/tests/bench/bench_states
 
 #include <benchmark/benchmark.h>
@@ -73,7 +74,11 @@ void BM_StageC2(benchmark::State& s) {
 void BM_StageC3(benchmark::State& s) {
   stage(s, StateMode::Templates);
 }
+void BM_StagePersonal(benchmark::State& s) {
+  stage(s, StateMode::Personal);
+}
 BENCHMARK(BM_StageC1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StagePersonal)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StageC2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StageC3)->Unit(benchmark::kMicrosecond);
 

@@ -114,10 +114,14 @@ ProbQ sigmoidQ12(int32_t z) {
   return ProbQ::fromRaw((v + 8) >> 4);
 }
 
-ProbQ Calibration::probability(int32_t score) const {
+int32_t Calibration::argumentQ12(int32_t score) const {
   const int64_t z = int64_t(slopeQ24) * score + interceptQ24;
   const int64_t z12 = fixed::detail::roundShift(z, 12);
-  return sigmoidQ12(int32_t(std::clamp<int64_t>(z12, -kZMax, kZMax)));
+  return int32_t(std::clamp<int64_t>(z12, -kZMax, kZMax));
+}
+
+ProbQ Calibration::probability(int32_t score) const {
+  return sigmoidQ12(argumentQ12(score));
 }
 
 void normalise(std::span<ProbQ> probs) {

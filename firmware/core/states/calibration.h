@@ -28,6 +28,9 @@ struct Calibration {
   int32_t slopeQ24 = 0;
   int32_t interceptQ24 = 0;
   ProbQ probability(int32_t score) const;
+  // z of eq. 2 for a score, Q.12, clamped to [-16, 16]: probability(score) ==
+  // sigmoidQ12(argumentQ12(score)).
+  int32_t argumentQ12(int32_t score) const;
 };
 
 // Divides each entry by the sum (rounded; a zero sum gives the uniform

@@ -1,5 +1,7 @@
 #include "states/state_model.h"
 
+#include <algorithm>
+#include <climits>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -15,6 +17,7 @@ constexpr size_t kHeaderBytes = 16;
 constexpr size_t kRegionBytes = 12;
 constexpr size_t kClassifierHeaderBytes = 8;
 constexpr size_t kSvmHeaderBytes = 16;
+constexpr size_t kPersonHeaderBytes = 12;
 
 [[noreturn]] void fail(std::string_view name, const std::string& what) {
   throw std::runtime_error("state model " + std::string(name) + ": " + what);
@@ -119,6 +122,39 @@ int32_t LinearSvm::score(std::span<const int16_t> x) const {
   return s;
 }
 
+void ClassifierModel::evaluate(std::span<const int16_t> features, std::span<int32_t> z,
+                               std::span<ProbQ> probs) const {
+  for (size_t k = 0; k < svms.size(); ++k) {
+    z[k] = svms[k].calibration.argumentQ12(svms[k].score(features));
+  }
+  if (classCount == 2) {
+    probs[1] = sigmoidQ12(z[0]);
+    probs[0] = ProbQ::fromRaw(kProbOne - probs[1].raw());
+    return;
+  }
+  for (int c = 0; c < classCount; ++c) probs[c] = sigmoidQ12(z[size_t(c)]);
+  normalise(probs.first(size_t(classCount)));
+}
+
+int32_t FusionScore::score(const FusionFeatures& x) const {
+  int64_t s = bias;
+  for (int i = 0; i < kFusionFeatureCount; ++i) s += int64_t(weights[size_t(i)]) * x[size_t(i)];
+  return int32_t(std::clamp<int64_t>(s, INT32_MIN, INT32_MAX));
+}
+
+void FusedClassifier::probabilities(const FusionFeatures& x, std::span<ProbQ> probs) const {
+  if (classCount == 2) {
+    const ProbQ p = scores[0].calibration.probability(scores[0].score(x));
+    probs[1] = p;
+    probs[0] = ProbQ::fromRaw(kProbOne - p.raw());
+    return;
+  }
+  for (int c = 0; c < classCount; ++c) {
+    probs[c] = scores[size_t(c)].calibration.probability(scores[size_t(c)].score(x));
+  }
+  normalise(probs.first(size_t(classCount)));
+}
+
 void ClassifierModel::probabilities(std::span<const int16_t> features,
                                     std::span<ProbQ> probs) const {
   if (classCount == 2) {
@@ -132,6 +168,99 @@ void ClassifierModel::probabilities(std::span<const int16_t> features,
   }
   normalise(probs.first(size_t(classCount)));
 }
+
+namespace {
+
+void parsePerson(Reader& r, std::string_view name, StateModel& m) {
+  r.need(4, "person model flag");
+  const uint8_t present = r.u8();
+  r.u8();
+  r.u8();
+  r.u8();
+  if (present > 1) fail(name, "bad person model flag");
+  m.hasPerson = present == 1;
+  if (!m.hasPerson) return;
+  PersonModel& p = m.person;
+  r.need(kPersonHeaderBytes + 2 * kGeoCount, "person model header");
+  p.neutral.capacity = r.u16();
+  p.neutral.densePhase = r.u16();
+  p.neutral.samplePeriod = r.u16();
+  p.neutral.priorWeight = r.u16();
+  p.gateProbability = ProbQ::fromRaw(r.i16());
+  const uint16_t dim = r.u16();
+  if (p.neutral.capacity < 1 || p.neutral.capacity > kMaxNeutralSamples ||
+      p.neutral.samplePeriod < 1 || p.gateProbability.raw() < 0 ||
+      p.gateProbability.raw() > kProbOne) {
+    fail(name, "person model has bad neutral-model settings");
+  }
+  if (dim != kFusionFeatureCount) {
+    fail(name, "person model has " + std::to_string(dim) + " fused features, this build " +
+                   std::to_string(kFusionFeatureCount));
+  }
+  for (int16_t& v : p.neutralPrior) v = r.i16();
+  for (int i = 0; i < kClassifierCount; ++i) {
+    r.need(4, "fused classifier header");
+    FusedClassifier& f = p.fused[size_t(i)];
+    const uint8_t id = r.u8(), classCount = r.u8(), scoreCount = r.u8();
+    r.u8();
+    const Classifier c = Classifier(i);
+    if (id != i || classCount != classifierClassCount(c) ||
+        scoreCount != (classCount == 2 ? 1 : classCount)) {
+      fail(name, std::string("fused classifier ") + std::to_string(i) + " (" + classifierName(c) +
+                     ") does not match this build's layout");
+    }
+    f.classCount = classCount;
+    for (int k = 0; k < scoreCount; ++k) {
+      r.need(kSvmHeaderBytes + 2 * size_t(kFusionFeatureCount), classifierName(c));
+      FusionScore& s = f.scores[size_t(k)];
+      s.bias = r.i32();
+      s.weightShift = int8_t(r.u8());
+      r.u8();
+      r.u8();
+      r.u8();
+      s.calibration.slopeQ24 = r.i32();
+      s.calibration.interceptQ24 = r.i32();
+      for (int16_t& w : s.weights) w = r.i16();
+    }
+  }
+}
+
+void writePerson(Writer& w, const StateModel& m) {
+  w.u8(m.hasPerson ? 1 : 0);
+  w.u8(0);
+  w.u8(0);
+  w.u8(0);
+  if (!m.hasPerson) return;
+  const PersonModel& p = m.person;
+  w.u16(uint16_t(p.neutral.capacity));
+  w.u16(uint16_t(p.neutral.densePhase));
+  w.u16(uint16_t(p.neutral.samplePeriod));
+  w.u16(uint16_t(p.neutral.priorWeight));
+  w.u16(uint16_t(p.gateProbability.raw()));
+  w.u16(kFusionFeatureCount);
+  for (int16_t v : p.neutralPrior) w.u16(uint16_t(v));
+  for (int i = 0; i < kClassifierCount; ++i) {
+    const FusedClassifier& f = p.fused[size_t(i)];
+    const int scoreCount = f.classCount == 2 ? 1 : f.classCount;
+    w.u8(uint8_t(i));
+    w.u8(uint8_t(f.classCount));
+    w.u8(uint8_t(scoreCount));
+    w.u8(0);
+    for (int k = 0; k < scoreCount; ++k) {
+      const FusionScore& s = f.scores[size_t(k)];
+      w.u32(uint32_t(s.bias));
+      w.u8(uint8_t(s.weightShift));
+      w.u8(0);
+      w.u8(0);
+      w.u8(0);
+      w.u32(uint32_t(s.calibration.slopeQ24));
+      w.u32(uint32_t(s.calibration.interceptQ24));
+      for (int16_t x : s.weights) w.u16(uint16_t(x));
+    }
+  }
+}
+
+}  // namespace
 
 StateModel parseStateModel(std::span<const uint8_t> bytes, std::string_view name) {
   Reader r(bytes, name);
@@ -210,15 +339,16 @@ StateModel parseStateModel(std::span<const uint8_t> bytes, std::string_view name
       r.u8();
       s.calibration.slopeQ24 = r.i32();
       s.calibration.interceptQ24 = r.i32();
-      if (s.bias <= -(1 << 30) || s.bias >= (1 << 30)) {
+      if (s.bias <= -(1 << 29) || s.bias >= (1 << 29)) {
         fail(name, std::string(classifierName(c.id)) + " bias out of range");
       }
       s.weights.resize(dim);
       for (int16_t& w : s.weights) w = r.i16();
     }
   }
+  parsePerson(r, name, m);
   if (r.pos() != body) {
-    fail(name, std::to_string(body - r.pos()) + " unexpected bytes after the last classifier");
+    fail(name, std::to_string(body - r.pos()) + " unexpected bytes after the person model");
   }
   return m;
 }
@@ -259,6 +389,7 @@ std::vector<uint8_t> serialiseStateModel(const StateModel& m) {
       for (int16_t x : s.weights) w.u16(uint16_t(x));
     }
   }
+  writePerson(w, m);
   w.u32(wire::crc32(w.out));
   return w.out;
 }

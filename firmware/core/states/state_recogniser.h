@@ -1,7 +1,10 @@
 #pragma once
 // The face-state stage (§4): per frame, five patches from the landmarks,
 // LBP-u2 + geometric features, calibrated one-vs-all SVMs, the MAP with the
-// transition prior, and the online templates. Construction allocates
+// transition prior, and the online templates (the paper's C1-C3); or, past
+// the paper, the person-relative stage: the same SVMs' evidence fused with
+// the measures and the measures relative to the person's own neutral face
+// (NeutralModel), one calibrated decision per state. Construction allocates
 // everything; process() allocates nothing and throws nothing.
 
 #include <array>
@@ -10,6 +13,7 @@
 #include "image/grey_view.h"
 #include "image/landmarks.h"
 #include "states/face_states.h"
+#include "states/neutral_model.h"
 #include "states/state_model.h"
 #include "states/temporal.h"
 
@@ -20,6 +24,7 @@ enum class StateMode : uint8_t {
   Classifiers = 1,  // C1: argmax of the calibrated probabilities
   Prior = 2,        // C2: C1 + MAP with the transition prior (eq. 3-4)
   Templates = 3,    // C3: C2 + online templates (§4.3)
+  Personal = 4,     // past the paper: person-relative fused decisions (issue 15; no prior)
 };
 
 // How C2 and C3 use the transition prior.
@@ -43,6 +48,10 @@ struct StateOptions {
   // last confirmed is checked by the classifiers again, and dropped if they
   // disagree (TemplateSet); 0: never (the paper's templates).
   int templateCheckFrames = 15;
+  // StateMode::Personal: after this many frames in a row without a face
+  // (noFace()), the person's neutral face is forgotten; a shorter absence
+  // (a look away, a missed detection) keeps it. 2 s at 30 fps.
+  int forgetPersonFrames = 60;
 };
 
 // The seven states, in FaceStates order; bit i of the masks below.
@@ -71,14 +80,45 @@ struct StateOutput {
   bool allValid() const { return validMask == (1u << kStateCount) - 1; }
 };
 
+// What the person-relative stage saw in the last frame (StateMode::Personal),
+// for training tools and tests: texture slots with the person's right eye as
+// "own", the measures, the neutral estimate this frame was judged against,
+// the gates that passed (bit per NeutralGroup) and the valid regions.
+struct PersonFrame {
+  std::array<int32_t, kTextureSlots> texture{};
+  GeoFeatures geo{};
+  GeoFeatures neutral{};
+  uint8_t gateMask = 0;
+  uint8_t regionMask = 0;  // bit per Region whose patch was cropped
+};
+
 class StateRecogniser {
  public:
+  // Throws std::invalid_argument when options ask for StateMode::Personal and
+  // the model has no person model.
   explicit StateRecogniser(StateModel model, const StateOptions& options = {});
 
   StateOutput process(const GreyView& frame, const Landmarks68& landmarks);
 
-  // Forgets the observed states and the templates (the face was lost).
+  // Forgets the observed states and the templates (the face was lost); the
+  // neutral face is kept, since the same person is the likely one to come
+  // back (forgetPerson() drops it).
   void reset();
+  // Forgets the person's neutral face as well (another person, or a long
+  // absence).
+  void forgetPerson();
+  // A frame without a face: the first one reset()s and has the face that
+  // comes back checked (IdentityCheck: another person starts from the
+  // prior); forgetPersonFrames of them in a row forgetPerson().
+  void noFace();
+  // "This is my neutral face": the next `frames` frames set the neutral
+  // estimate whatever the gates say (StateMode::Personal; no-op otherwise).
+  void calibrateNeutral(int frames);
+  const NeutralModel& neutral() const { return neutral_; }
+  // Faces that came back after a loss and were another person (their
+  // neutral face started again from the prior).
+  uint64_t personChanges() const { return personChanges_; }
+  const PersonFrame& lastPersonFrame() const { return person_; }
 
   // Template hits and misses over all regions since construction.
   TemplateStats templateStats() const;
@@ -92,6 +132,13 @@ class StateRecogniser {
   bool processRegion(Region region, const GreyView& frame, const FaceFrame& face,
                      const GeoFeatures& geo, StateOutput& out);
   void setState(StateId id, int classIndex, StateOutput& out);
+  // The classes of one state from its probabilities, as the mode says.
+  int decide(StateId id, std::span<ProbQ> probs);
+  // StateMode::Personal's process().
+  StateOutput processPersonal(const GreyView& frame, const Landmarks68& landmarks);
+  // The LBP + measure features of one region's patch, in features_.
+  std::span<const int16_t> patchFeatures(const RegionSpec& spec, std::span<const uint8_t> patch,
+                                         const GeoFeatures& geo);
 
   StateModel model_;
   StateOptions options_;
@@ -101,8 +148,13 @@ class StateRecogniser {
   // nothing observed, uniform).
   std::array<std::array<ProbQ, 3>, kStateCount> belief_{};
   uint64_t frameCount_ = 0;
+  int framesWithoutFace_ = 0;
   std::array<uint8_t, kMaxPatchPixels> patch_{};
   std::array<int16_t, kMaxFeatureCount> features_{};
+  NeutralModel neutral_;
+  IdentityCheck identity_;
+  uint64_t personChanges_ = 0;
+  PersonFrame person_;
 };
 
 }  // namespace mien::states

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 #include <set>
+#include <stdexcept>
 
 #include "states/state_recogniser.h"
 #include "unit/core/test_states_face.h"
@@ -38,6 +39,36 @@ StateModel handModel() {
 std::array<P, kLandmarks> closeLeftEye(std::array<P, kLandmarks> f) {
   for (int i : {43, 44, 46, 47}) f[size_t(i)].y = 0.0;  // lids meet: EAR 0
   return f;
+}
+
+// The canonical face's eye aspect ratio is 0.4 (lids +-0.1 on an eye 0.5
+// wide). The person model's prior says 0.55, so a stranger's 0.4 first
+// reads as half shut; its fused eye classifier says closed when the eye is
+// more than 0.1 below the neutral estimate:
+// score = -256 * (rel + 0.1 * 256) -> z = score / 4096.
+StateModel personModel() {
+  StateModel m = handModel();
+  m.hasPerson = true;
+  PersonModel& p = m.person;
+  const Pose pose{240, 200, 70, 0.0};
+  const Landmarks68 lm = landmarksAt(pose);
+  p.neutralPrior = geoFeatures(facePoints(lm, faceFrame(lm), false));
+  p.neutralPrior[size_t(Geo::EyeAspectRight)] = int16_t(std::lround(0.55 * 256));
+  p.neutralPrior[size_t(Geo::EyeAspectLeft)] = int16_t(std::lround(0.55 * 256));
+  for (int c = 0; c < kClassifierCount; ++c) {
+    FusedClassifier& f = p.fused[size_t(c)];
+    f.classCount = classifierClassCount(Classifier(c));
+    for (int k = 0; k < 3; ++k) {
+      FusionScore& s = f.scores[size_t(k)];
+      s.calibration = {1 << 20, 0};  // z = score / 16
+      s.bias = (f.classCount == 2 || k != 1) ? -16 * 256 * 4 : 16 * 256 * 4;
+    }
+  }
+  FusionScore& eye = p.fused[size_t(Classifier::Eye)].scores[0];
+  eye.calibration = {4096, 0};
+  eye.weights[size_t(kFusionRelativeOffset + int(Geo::EyeAspectRight))] = -256;
+  eye.bias = -256 * 26;
+  return m;
 }
 
 TEST(StatesRecogniser, ReadsEachEyeOnItsOwnSide) {
@@ -181,12 +212,73 @@ TEST(StatesRecogniser, PriorHoldsAStateThatC1Flips) {
   EXPECT_FALSE(c2half.process(img.view(), landmarksAt(pose)).states.eyeClosedLeft);
 }
 
+TEST(StatesRecogniser, PersonalStageLearnsThePersonsOwnOpenEye) {
+  const Pose pose{240, 200, 70, 0.1};
+  const Image img = render(pose, 480, 480);
+  const Landmarks68 open = landmarksAt(pose),
+                    wink = landmarksAt(pose, closeLeftEye(canonicalFace()));
+  StateRecogniser rec(personModel(), StateOptions{StateMode::Personal});
+  // Judged against the prior: 0.15 below the population's open eye.
+  StateOutput o = rec.process(img.view(), open);
+  EXPECT_TRUE(o.allValid());
+  EXPECT_TRUE(o.states.eyeClosedRight);
+  EXPECT_TRUE(o.states.eyeClosedLeft);
+  for (int t = 0; t < 40; ++t) o = rec.process(img.view(), open);
+  // The neutral estimate has moved to this person's 0.4: open.
+  EXPECT_FALSE(o.states.eyeClosedRight);
+  EXPECT_FALSE(o.states.eyeClosedLeft);
+  EXPECT_LT(rec.neutral().estimate()[size_t(Geo::EyeAspectRight)], std::lround(0.44 * 256));
+  // A wink, held: the absolute classifier sees the closed eye, so its
+  // neutral is left alone and the wink stays a wink; the open eye still learns.
+  for (int t = 0; t < 200; ++t) o = rec.process(img.view(), wink);
+  EXPECT_TRUE(o.states.eyeClosedLeft);
+  EXPECT_FALSE(o.states.eyeClosedRight);
+  EXPECT_GT(rec.lastPersonFrame().gateMask & (1u << int(NeutralGroup::RightEye)), 0);
+  EXPECT_EQ(rec.lastPersonFrame().gateMask & (1u << int(NeutralGroup::LeftEye)), 0);
+  // A short absence keeps the person; a long one forgets them.
+  for (int t = 0; t < 10; ++t) rec.noFace();
+  EXPECT_FALSE(rec.process(img.view(), open).states.eyeClosedRight);
+  for (int t = 0; t < StateOptions{}.forgetPersonFrames; ++t) rec.noFace();
+  EXPECT_EQ(rec.neutral().estimate(), rec.model().person.neutralPrior);
+  EXPECT_TRUE(rec.process(img.view(), open).states.eyeClosedRight);
+}
+
+TEST(StatesRecogniser, PersonalStageCalibratesOnRequest) {
+  const Pose pose{240, 200, 70, 0.0};
+  const Image img = render(pose, 480, 480);
+  StateRecogniser rec(personModel(), StateOptions{StateMode::Personal});
+  rec.calibrateNeutral(5);
+  for (int t = 0; t < 5; ++t) rec.process(img.view(), landmarksAt(pose));
+  // Five frames, no prior left in the estimate: exactly this face's measures.
+  const Landmarks68 lm = landmarksAt(pose);
+  EXPECT_EQ(rec.neutral().estimate(), geoFeatures(facePoints(lm, faceFrame(lm), false)));
+  EXPECT_FALSE(rec.process(img.view(), lm).states.eyeClosedRight);
+}
+
+TEST(StatesRecogniser, PersonalStageNeedsAPersonModelAndReportsCropFailures) {
+  EXPECT_THROW(StateRecogniser(handModel(), StateOptions{StateMode::Personal}),
+               std::invalid_argument);
+  // Half the face out of the frame: those states are not valid, not guessed.
+  const Pose pose{20, 200, 70, 0.0};
+  const Image img = render(pose, 480, 480);
+  StateRecogniser rec(personModel(), StateOptions{StateMode::Personal});
+  const StateOutput o = rec.process(img.view(), landmarksAt(pose));
+  EXPECT_FALSE(o.valid(StateId::EyeClosedRight));
+  EXPECT_FALSE(o.allValid());
+  EXPECT_FALSE(o.states.eyeClosedRight);
+  // Too small a face: nothing valid.
+  const Pose tiny{240, 200, 8, 0.0};
+  const Image small = render(tiny, 480, 480);
+  EXPECT_EQ(rec.process(small.view(), landmarksAt(tiny)).validMask, 0);
+}
+
 TEST(StatesRecogniser, NoHeapPerFrame) {
   const Pose pose{240, 200, 70, 0.1};
   const Image img = render(pose, 480, 480);
   const Landmarks68 lm = landmarksAt(pose);
-  for (StateMode mode : {StateMode::Classifiers, StateMode::Prior, StateMode::Templates}) {
-    StateRecogniser rec(handModel(), StateOptions{mode});
+  for (StateMode mode :
+       {StateMode::Classifiers, StateMode::Prior, StateMode::Templates, StateMode::Personal}) {
+    StateRecogniser rec(personModel(), StateOptions{mode});
     rec.process(img.view(), lm);
     const long before = gAllocations.load();
     for (int i = 0; i < 20; ++i)
@@ -320,7 +412,81 @@ TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   EXPECT_GT(t.hits, 0u);
   EXPECT_GT(t.misses, 0u);
   EXPECT_GT(t.checked, 0u);
-  EXPECT_EQ(h, 0xab042732b9c78afaull) << std::hex << "got 0x" << h;
+  EXPECT_EQ(h, 0xeae0a45bbd50956aull) << std::hex << "got 0x" << h;
+}
+
+// The person-relative stage on the same integer sequence, with pseudo-random
+// fused weights: texture slots, measures, the neutral estimate (gates,
+// median, blend), the identity check after a lost face, the fused scores
+// and the prior, hashed for the same cross-architecture check.
+TEST(StatesRecogniser, PersonalSequenceHashIsTheSameOnEveryArchitecture) {
+  const IntPose poses[] = {{160, 100, 60, 1, 0, 1},   {163, 102, 62, 24, 7, 25},
+                           {158, 99, 58, 12, -5, 13}, {160, 101, 66, 4, 3, 5},
+                           {160, 100, 60, 1, 0, 1},   {150, 96, 54, 24, -7, 25}};
+  StateModel model = pseudoRandomModel(2463534242u);
+  uint32_t r = 88172645u;
+  auto next = [&r] {
+    r ^= r << 13;
+    r ^= r >> 17;
+    r ^= r << 5;
+    return r;
+  };
+  model.hasPerson = true;
+  PersonModel& pm = model.person;
+  pm.neutral = {24, 6, 2, 5};
+  // The mouth's SVMs say "neutral" so that its gate opens and the neutral
+  // estimate moves; the other gates follow the pseudo-random SVMs.
+  for (Classifier c : {Classifier::MouthEmotion, Classifier::MouthShape})
+    model.classifiers[size_t(c)] = handModel().classifiers[size_t(c)];
+  for (int16_t& v : pm.neutralPrior) v = int16_t(int(next() % 201) - 100);
+  for (int c = 0; c < kClassifierCount; ++c) {
+    FusedClassifier& f = pm.fused[size_t(c)];
+    f.classCount = classifierClassCount(Classifier(c));
+    for (FusionScore& s : f.scores) {
+      for (int i = 0; i < kFusionFeatureCount; ++i)
+        s.weights[size_t(i)] =
+            i < kTextureSlots ? int16_t(int(next() % 9) - 4) : int16_t(int(next() % 801) - 400);
+      s.bias = int32_t(next() % 200001) - 100000;
+      s.calibration = {int32_t(64 + next() % 64), int32_t(next() % (1 << 23)) - (1 << 22)};
+    }
+  }
+  StateRecogniser rec(model, StateOptions{StateMode::Personal});
+  uint64_t h = 14695981039346656037ull;
+  auto add = [&h](int64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= uint64_t(v >> (8 * i)) & 0xff;
+      h *= 1099511628211ull;
+    }
+  };
+  std::set<uint32_t> stateWords;
+  for (int k = 0; k < 60; ++k) {
+    if (k == 40) {
+      for (int t = 0; t < 5; ++t) rec.noFace();  // lost, then found again
+    }
+    const IntFrame f = intFrame(poses[k % 6], k % 5 == 2, k % 7 >= 4);
+    const StateOutput o = rec.process(GreyView{f.px.data(), 320, 240, 320}, f.lm);
+    const FaceStates& st = o.states;
+    const uint32_t word = uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |
+                          uint32_t(st.eyeClosedRight) << 2 |
+                          uint32_t(int(st.mouthEmotion) + 1) << 3 |
+                          uint32_t(int(st.mouthShape) + 1) << 5 | uint32_t(st.mouthClosed) << 7 |
+                          uint32_t(int(st.asymmetry) + 1) << 8;
+    stateWords.insert(word);
+    add(word);
+    add(o.validMask);
+    for (const auto& p : o.probs)
+      for (ProbQ q : p) add(q.raw());
+    const PersonFrame& pf = rec.lastPersonFrame();
+    for (int32_t z : pf.texture) add(z);
+    for (int16_t g : pf.neutral) add(g);
+    add(pf.gateMask);
+  }
+  std::printf("personal-stage hash: 0x%016llx (%zu state words, %u mouth samples)\n",
+              (unsigned long long)h, stateWords.size(),
+              unsigned(rec.neutral().samplesSeen(NeutralGroup::Mouth)));
+  EXPECT_GE(stateWords.size(), 2u);
+  EXPECT_GT(rec.neutral().samplesSeen(NeutralGroup::Mouth), 0u);
+  EXPECT_EQ(h, 0x59faeed8b5605160ull) << std::hex << "got 0x" << h;
 }
 
 }  // namespace

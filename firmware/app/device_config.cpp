@@ -34,12 +34,17 @@ const char* const kDeviceUsage =
     "  --landmarks B       fixed (the core's tracker, default) or dlib (the float reference)\n"
     "  --fit MODE          direct (eq. 6 alone, fixed point, default), state-aware\n"
     "                      (Algorithm 1 in fixed point) or reference (the float Ceres direct fit)\n"
-    "  --states MODE       c3 (classifiers + prior + templates, default), c2, c1 or off\n"
-    "  --prior P           how c2/c3 use the transition prior: filtered (the forward\n"
-    "                      algorithm, default) or observed (the paper's eq. 4)\n"
+    "  --states MODE       personal (the person-relative stage, default), or the paper's\n"
+    "                      c3 (classifiers + prior + templates), c2, c1; or off\n"
+    "  --prior P           how c2/c3/personal use the transition prior: filtered (the\n"
+    "                      forward algorithm, default) or observed (the paper's eq. 4)\n"
+    "  --neutral-calibration S  personal states: the first S seconds of face are the\n"
+    "                      person's neutral face (look at the camera, face at rest);\n"
+    "                      SIGUSR1 starts such a calibration again while running\n"
     "  --landmark-model P  dlib 68-point model (default: Debian's libdlib-data file)\n"
     "  --fixed-landmark-model P  the core's converted model (default: the build's)\n"
     "  --cascade P         OpenCV face cascade (default: Debian's opencv-data file)\n"
+    "  --state-model P     face-state model (default: CONFIG_DIR/states/state_model.bin)\n"
     "  --leds MODE         gpio (the [leds] map of the config), console (print changes) or off\n"
     "  --stats [N]         print frame, stage-time, detector and link statistics at exit\n"
     "                      (and every N seconds)\n"
@@ -65,7 +70,8 @@ StatesMode statesModeFromName(const std::string& v, const std::string& where) {
   if (v == "c1") return StatesMode::C1;
   if (v == "c2") return StatesMode::C2;
   if (v == "c3") return StatesMode::C3;
-  throw ConfigError(where + ": must be c3, c2, c1 or off, not '" + v + "'");
+  if (v == "personal") return StatesMode::Personal;
+  throw ConfigError(where + ": must be personal, c3, c2, c1 or off, not '" + v + "'");
 }
 
 states::StatePrior statesPriorFromName(const std::string& v, const std::string& where) {
@@ -221,6 +227,7 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     t.str("landmark_model", c.landmarkModel);
     t.str("fixed_landmark_model", c.fixedLandmarkModel);
     t.str("cascade", c.cascade);
+    t.str("state_model", c.stateModel);
     t.done();
   }
   {
@@ -244,6 +251,7 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     t.str("prior", name);
     if (!name.empty()) c.chain.statesPrior = statesPriorFromName(name, origin + ": chain.prior");
     t.number("min_state_probability", c.chain.minStateProbability, 0, 1);
+    t.number("neutral_calibration_s", c.neutralCalibrationSec, 0, 60);
     t.boolean("smoothing", c.chain.smoothing);
     t.done();
   }
@@ -429,8 +437,12 @@ DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
       c.chain.states = statesModeFromName(value(), "--states");
     } else if (a == "--prior") {
       c.chain.statesPrior = statesPriorFromName(value(), "--prior");
+    } else if (a == "--neutral-calibration") {
+      c.neutralCalibrationSec = parseDouble("--neutral-calibration", value(), 0, 60);
     } else if (a == "--cascade") {
       c.cascade = value();
+    } else if (a == "--state-model") {
+      c.stateModel = value();
     } else if (a == "--leds") {
       const std::string v = value();
       try {

@@ -37,8 +37,12 @@ struct DeviceConfig {
   std::string landmarkModel = ModelPaths{}.landmarkModel;
   std::string fixedLandmarkModel = ModelPaths{}.fixedLandmarkModel;
   std::string cascade = ModelPaths{}.cascade;
+  std::string stateModel;  // "": configDir/states/state_model.bin
   // [chain]: the reference chain's parameters
   ChainOptions chain;
+  // chain.neutral_calibration_s: the first this many seconds with a face are
+  // the person's neutral face (personal states); 0: learnt as it goes.
+  double neutralCalibrationSec = 0;
   // [leds]
   LedMode ledMode = LedMode::Off;
   bool ledsOptional = true;  // a missing chip or line: run without LEDs

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -32,8 +33,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> gStop{false};
+std::atomic<bool> gCalibrate{false};
 void onSignal(int) {
   gStop = true;
+}
+void onCalibrate(int) {
+  gCalibrate = true;
 }
 
 // Without SA_RESTART, so that a blocking wait in a driver returns at once.
@@ -44,6 +49,12 @@ void installSignals() {
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // SIGUSR1: "this is my neutral face" (the personal states' calibration).
+  struct sigaction su {};
+  su.sa_handler = onCalibrate;
+  sigemptyset(&su.sa_mask);
+  su.sa_flags = SA_RESTART;
+  sigaction(SIGUSR1, &su, nullptr);
 }
 
 int64_t usSince(Clock::time_point a, Clock::time_point b) {
@@ -196,6 +207,7 @@ int main(int argc, char** argv) {
     paths.landmarkModel = cfg.landmarkModel;
     paths.fixedLandmarkModel = cfg.fixedLandmarkModel;
     paths.cascade = cfg.cascade;
+    if (!cfg.stateModel.empty()) paths.stateModel = cfg.stateModel;
     mien::ChainOptions options = cfg.chain;
     options.deviceId = cfg.deviceId;
     chain = std::make_unique<mien::ReferenceChain>(paths, options);
@@ -248,6 +260,11 @@ int main(int argc, char** argv) {
   mien::gpio::LedInputs ledIn;
   const double nominalFps = source->fps() > 0 ? source->fps() : 30;
   const int64_t framePeriodUs = int64_t(1e6 / nominalFps);
+  // The neutral-face calibration: the configured seconds, or one second when
+  // asked for by SIGUSR1 without a configured length.
+  const int calibrationFrames = int(
+      std::lround((cfg.neutralCalibrationSec > 0 ? cfg.neutralCalibrationSec : 1.0) * nominalFps));
+  if (cfg.neutralCalibrationSec > 0) chain->calibrateNeutral(calibrationFrames);
   uint64_t lastCaptureUs = 0;
   auto lastFrameAt = start;
   auto paceStart = start;
@@ -271,6 +288,13 @@ int main(int argc, char** argv) {
   auto elapsedS = [&] { return double(usSince(start, Clock::now())) / 1e6; };
 
   while (!gStop && (cfg.frames < 0 || long(sequence) < cfg.frames)) {
+    if (gCalibrate.exchange(false)) {
+      chain->calibrateNeutral(calibrationFrames);
+      if (!cfg.quiet) {
+        std::fprintf(stderr, "mien-device: neutral face: the next %d frames with a face\n",
+                     calibrationFrames);
+      }
+    }
     if (!source) {
       // The camera is lost: a "no face" packet every frame period keeps the
       // host's stream (and its sequence tracking) alive.

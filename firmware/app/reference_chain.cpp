@@ -106,16 +106,25 @@ ReferenceChain::ReferenceChain(const ModelPaths& paths, const ChainOptions& opti
     states::StateOptions so;
     so.mode = options.states == StatesMode::C1   ? states::StateMode::Classifiers
               : options.states == StatesMode::C2 ? states::StateMode::Prior
-                                                 : states::StateMode::Templates;
+              : options.states == StatesMode::C3 ? states::StateMode::Templates
+                                                 : states::StateMode::Personal;
     so.prior = options.statesPrior;
-    states_ =
-        std::make_unique<states::StateRecogniser>(states::loadStateModel(paths.stateModel), so);
+    try {
+      states_ =
+          std::make_unique<states::StateRecogniser>(states::loadStateModel(paths.stateModel), so);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("state model " + paths.stateModel + ": " + e.what());
+    }
   }
   last_.deviceId = options.deviceId;
   last_.pose.tz = fixed::Q12_3(600.0);
 }
 
 ReferenceChain::~ReferenceChain() = default;
+
+void ReferenceChain::calibrateNeutral(int frames) {
+  if (states_) states_->calibrateNeutral(frames);
+}
 
 states::TemplateStats ReferenceChain::templateStats() const {
   return states_ ? states_->templateStats() : states::TemplateStats{};
@@ -207,6 +216,7 @@ std::optional<ReferenceChain::ChainFit> ReferenceChain::fitLandmarks(
     return std::nullopt;
   }
   tracked_ = toFloat(lm);
+  lastFace_ = lm;
   return out;
 }
 
@@ -252,10 +262,10 @@ AuFrame ReferenceChain::process(const Frame& frame) {
   out.captureTimeUs = frame.captureTimeUs;
   out.flags = frame_flags::kFacePresent;
   if (!fixedFit_ || fixedFit_->shapeFrozen()) out.flags |= frame_flags::kShapeFrozen;
-  if (r->statesValid) {
-    out.flags |= frame_flags::kStatesValid;
-    out.states = r->states;
-  }
+  // Every state the stage could read goes out; one it could not (its patch
+  // left the frame) is neutral, and the flag says whether all seven were read.
+  out.states = r->states;
+  if (r->statesValid) out.flags |= frame_flags::kStatesValid;
   out.au = r->au;
   out.pose = r->pose;
   // Confidence falls linearly from 1 at a perfect fit to 0 at the lost threshold.
@@ -282,6 +292,7 @@ bool ReferenceChain::verifyTracked(const Frame& frame, const reference::FaceBox&
 }
 
 AuFrame ReferenceChain::noFace(const Frame& frame) {
+  if (states_) states_->noFace();
   AuFrame out = last_;  // keeps the last pose
   out.captureTimeUs = frame.captureTimeUs;
   out.flags = 0;

@@ -34,9 +34,10 @@ enum class LandmarkBackend { Fixed, Dlib };
 // direct mode gives the smaller AU error (docs/emulated-camera.md).
 enum class FitBackend { StateAware, Direct, Reference };
 
-// The state stage's variant (§7.1.3): off, classifiers (C1), + transition
-// prior (C2), + online templates (C3, default).
-enum class StatesMode { Off, C1, C2, C3 };
+// The state stage's variant: off, the paper's §7.1.3 classifiers (C1),
+// + transition prior (C2), + online templates (C3), or the person-relative
+// stage past the paper (Personal; docs/state-model.md).
+enum class StatesMode { Off, C1, C2, C3, Personal };
 
 struct ModelPaths {
   // dlib's float model (LandmarkBackend::Dlib).
@@ -58,7 +59,7 @@ struct ChainOptions {
   reference::Camera camera;
   LandmarkBackend landmarks = LandmarkBackend::Fixed;
   FitBackend fit = FitBackend::Direct;
-  StatesMode states = StatesMode::C3;
+  StatesMode states = StatesMode::Personal;
   // How C2 and C3 use the transition prior (states::StatePrior).
   states::StatePrior statesPrior = states::StatePrior::Filtered;
   // A state steers the fit only when its calibrated probability is at least
@@ -103,7 +104,13 @@ class ReferenceChain {
   uint64_t detectorRuns() const { return detectorRuns_; }
   // Template hits and misses of the state stage (all zero when it is off).
   states::TemplateStats templateStats() const;
+  // "This is my neutral face": the next `frames` frames with a face set the
+  // person-relative stage's neutral estimate (no-op for the other modes).
+  void calibrateNeutral(int frames);
   const std::optional<reference::Landmarks>& lastLandmarks() const { return tracked_; }
+  // The landmarks the state stage and the fit saw in the last frame with a
+  // face, exactly (the float copy above rounds large coordinates).
+  const Landmarks68& lastFaceLandmarks() const { return lastFace_; }
 
  private:
   // What a frame's landmarks gave: the AUs, pose and states to send.
@@ -140,6 +147,7 @@ class ReferenceChain {
   anim::AuSmoother smoother_;
   std::unique_ptr<states::StateRecogniser> states_;  // StatesMode != Off
   std::optional<reference::Landmarks> tracked_;
+  Landmarks68 lastFace_{};
   AuFrame last_;
   StageTimes times_;
   uint64_t detectorRuns_ = 0;

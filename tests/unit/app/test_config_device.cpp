@@ -49,6 +49,28 @@ TEST(DeviceConfig, ShippedFileLoads) {
   EXPECT_EQ(c.chain.states, d.chain.states);
   EXPECT_EQ(c.chain.statesPrior, d.chain.statesPrior);
   EXPECT_EQ(c.chain.fit, d.chain.fit);
+  EXPECT_EQ(c.neutralCalibrationSec, d.neutralCalibrationSec);
+  EXPECT_EQ(c.stateModel, d.stateModel);
+}
+
+TEST(DeviceConfig, PersonalStatesAndTheNeutralCalibration) {
+  DeviceConfig c;
+  loadDeviceConfigText(
+      "[chain]\nstates = \"personal\"\nneutral_calibration_s = 1.5\n"
+      "[models]\nstate_model = \"/tmp/m.bin\"\n",
+      "t.toml", c);
+  EXPECT_EQ(c.chain.states, StatesMode::Personal);
+  EXPECT_DOUBLE_EQ(c.neutralCalibrationSec, 1.5);
+  EXPECT_EQ(c.stateModel, "/tmp/m.bin");
+  EXPECT_NE(loadError("[chain]\nneutral_calibration_s = -1\n").find("neutral_calibration_s"),
+            std::string::npos);
+  EXPECT_NE(loadError("[chain]\nstates = \"c4\"\n").find("personal, c3, c2, c1 or off"),
+            std::string::npos);
+  const char* argv[] = {"mien-device",           "--camera", "file:x.mp4", "--record", "o.jsonl",
+                        "--neutral-calibration", "2",        "--states",   "c1"};
+  const DeviceConfig f = parseDeviceArgs(9, argv);
+  EXPECT_DOUBLE_EQ(f.neutralCalibrationSec, 2);
+  EXPECT_EQ(f.chain.states, StatesMode::C1);
 }
 
 TEST(DeviceConfig, ReadsEverySection) {

@@ -2,10 +2,11 @@
 // (shared data, d10: talking with raised brows), landmarks from dlib: states
 // are read on every tracked frame, the transition prior removes flips,
 // templates answer part of the patches, and the mouth-closed classifier
-// agrees with the hand labels. The committed model trains on the clips'
-// labelled frames, d10's among them (tools/states/train.py, CLIP_WEIGHT), so
-// this checks that the chain reads the states; the figures on clips no model
-// saw are evaluate.py --clip-models' (config/states/evaluation.md).
+// (C1 and the person-relative stage) agrees with the hand labels. The
+// committed model trains on the clips' labelled frames, d10's among them
+// (tools/states/train.py), so this checks that the chain reads the states;
+// the figures on people no model saw are evaluate.py's
+// (config/states/evaluation.md).
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,7 @@ TEST(StatesVideo, TalkingHeadD10) {
   StateRecogniser c1(model, StateOptions{StateMode::Classifiers});
   StateRecogniser c2(model, StateOptions{StateMode::Prior});
   StateRecogniser c3(model, StateOptions{StateMode::Templates});
+  StateRecogniser personal(model, StateOptions{StateMode::Personal});
   const std::map<int, int> labels = mouthLabels();
   ASSERT_GT(labels.size(), 30u);
 
@@ -77,7 +79,7 @@ TEST(StatesVideo, TalkingHeadD10) {
   ASSERT_TRUE(cap.isOpened());
   cv::Mat bgr, grey;
   std::optional<reference::Landmarks> tracked;
-  int frames = 0, tracked_frames = 0, allValid = 0, agree = 0, labelled = 0;
+  int frames = 0, tracked_frames = 0, allValid = 0, agree = 0, agreePersonal = 0, labelled = 0;
   int flips1 = 0, flips2 = 0;
   std::optional<FaceStates> last1, last2;
   auto countFlips = [](const FaceStates& a, const FaceStates& b) {
@@ -102,6 +104,8 @@ TEST(StatesVideo, TalkingHeadD10) {
       q[i] = {fixed::Q15_16(double(lm[i].x)), fixed::Q15_16(double(lm[i].y))};
     const StateOutput o1 = c1.process(v, q), o2 = c2.process(v, q);
     c3.process(v, q);
+    const StateOutput op = personal.process(v, q);
+    allValid += op.allValid() ? 0 : 1000;  // the person stage reads every state too
     allValid += o1.allValid();
     if (last1) flips1 += countFlips(*last1, o1.states);
     if (last2) flips2 += countFlips(*last2, o2.states);
@@ -110,19 +114,21 @@ TEST(StatesVideo, TalkingHeadD10) {
     if (auto it = labels.find(frames); it != labels.end()) {
       ++labelled;
       agree += int(o1.states.mouthClosed == (it->second == 0));
+      agreePersonal += int(op.states.mouthClosed == (it->second == 0));
     }
   }
   std::printf(
       "[ measured ] d10: %d frames, %d tracked, %d all states valid; flips C1 %d, C2 %d; "
-      "C3 template hit rate %.2f; mouth closed %d / %d labelled frames\n",
+      "C3 template hit rate %.2f; mouth closed %d (personal %d) / %d labelled frames\n",
       frames, tracked_frames, allValid, flips1, flips2, c3.templateStats().hitRate(), agree,
-      labelled);
+      agreePersonal, labelled);
   EXPECT_GT(frames, 400);
   EXPECT_EQ(tracked_frames, frames);  // one face in every frame of this clip
   EXPECT_EQ(allValid, tracked_frames);
   EXPECT_LT(flips2, flips1);                     // the prior removes flips
   EXPECT_GT(c3.templateStats().hitRate(), 0.3);  // templates answer a good part
   EXPECT_GE(agree, int(0.85 * labelled));        // mouth open/closed vs the hand labels
+  EXPECT_GE(agreePersonal, int(0.85 * labelled));
 }
 
 }  // namespace

@@ -9,18 +9,23 @@
 //       OUT_DIR/features.bin (records below; record 0..N-1 of an image: 0 as is, 1 mirrored, then
 //       jittered copies alternating plain/mirrored), landmarks.csv (as found) and patches.bin (the
 //       five equalised patches of the unaugmented face).
-//   mien-states-features video CLIP OUT_DIR [--model M] [--every K] [--prior P]
-//       Tracks the face through the clip; features.bin for every K-th frame
-//       (default 1), and with a model the states of C1, C2 and C3 for every
-//       frame (states.csv, with C1's probability of each rare class) plus
-//       template statistics. P: how C2 and C3 use
-//       the transition prior, filtered (default) or observed (eq. 4 as
-//       written; states::StatePrior).
+//   mien-states-features video CLIP OUT_DIR [--model M] [--prior P] [--config-dir DIR]
+//       Runs mien-device's own chain over the clip (its file source, the cascade, the core's
+//       fixed-point tracker and fit, as `mien-device --camera file:CLIP` does by default) and
+//       writes, for every frame in which it found a face, a record of features.bin (item = frame)
+//       and a line of landmarks.csv (frame, then the 68 points' x, y as the core's raw Q15_16):
+//       the landmarks the device's state stage sees. With a model, also the states of C1, C2, C3
+//       and the person-relative stage P for every frame (states.csv, with C1's probability of
+//       each rare class and P's), template statistics, and person.csv: what P saw in each frame
+//       with a face (valid regions, gates, the 13 texture slots, the 20 measures, the neutral
+//       estimate; PersonFrame), which tools/states/train.py fuses; clip.txt: the clip's
+//       frame rate and counts. P: how C2, C3 and the person stage use the transition prior,
+//       filtered (default) or observed (eq. 4).
 //   mien-states-features score FEATURES MODEL OUT_CSV
 //       Scores records with a model file through the core's integer code.
 //
-// Record (little-endian, 8080 bytes): u32 item, u8 aug, u8 mirrored, u8 valid
-// regions mask, u8 0, i16 geo[12], i16 geo_mirrored[12], then the LBP
+// Record (little-endian, 8112 bytes): u32 item, u8 aug, u8 mirrored, u8 valid
+// regions mask, u8 0, i16 geo[20], i16 geo_mirrored[20], then the LBP
 // counts (u8) of the face (2124), brows, right eye, left eye (mirrored like
 // the run time's) and mouth (1475 each) patches.
 
@@ -41,8 +46,10 @@
 #include <string>
 #include <vector>
 
+#include "camera/frame_source.h"
 #include "reference/dlib_landmarks.h"
 #include "reference/face_detector.h"
+#include "reference_chain.h"
 #include "states/state_recogniser.h"
 
 namespace {
@@ -282,103 +289,158 @@ int images(const std::string& list, const std::string& outDir, int augment, uint
   return 0;
 }
 
-int video(const std::string& clip, const std::string& outDir, const std::string& modelPath,
-          int every, StatePrior prior) {
-  cv::VideoCapture cap(clip);
-  if (!cap.isOpened()) throw std::runtime_error("cannot open video " + clip);
-  Landmarker landmarker;
-  const StateModel layout;
-  std::optional<StateModel> model;
-  if (!modelPath.empty()) model = loadStateModel(modelPath);
-  std::vector<StateRecogniser> recognisers;
-  if (model) {
-    for (StateMode m : {StateMode::Classifiers, StateMode::Prior, StateMode::Templates}) {
+// The recognisers of `video`: C1, C2, C3 and, when the model has one, the
+// person-relative stage.
+struct Recognisers {
+  std::vector<StateRecogniser> all;
+  bool personal = false;
+
+  Recognisers(const StateModel& model, StatePrior prior) {
+    for (StateMode m :
+         {StateMode::Classifiers, StateMode::Prior, StateMode::Templates, StateMode::Personal}) {
+      if (m == StateMode::Personal && !model.hasPerson) continue;
       StateOptions o;
       o.mode = m;
       o.prior = prior;
-      recognisers.emplace_back(*model, o);
+      all.emplace_back(model, o);
     }
+    personal = model.hasPerson;
   }
+};
+
+// C1's (and P's) probability of each rare class (Q1_14 raw), for
+// threshold-free comparisons; the mouth is "open" where the closed
+// classifier says no.
+struct RareClass {
+  const char* column;
+  StateId state;
+  int index;  // class index: binary no/yes, tristate -1/0/1
+};
+constexpr RareClass kRare[] = {
+    {"fr", StateId::BrowFrown, 1},      {"el", StateId::EyeClosedLeft, 1},
+    {"er", StateId::EyeClosedRight, 1}, {"emo-1", StateId::MouthEmotion, 0},
+    {"emo1", StateId::MouthEmotion, 2}, {"shp-1", StateId::MouthShape, 0},
+    {"shp1", StateId::MouthShape, 2},   {"open", StateId::MouthClosed, 0},
+    {"asym-1", StateId::Asymmetry, 0},  {"asym1", StateId::Asymmetry, 2}};
+constexpr const char* kVariants[] = {"c1", "c2", "c3", "p"};
+constexpr const char* kStateColumns[] = {"fr", "el", "er", "emo", "shp", "clo", "asym"};
+
+void writeStates(std::ostream& out, const StateOutput& o) {
+  const FaceStates& s = o.states;
+  out << ',' << int(s.browFrown) << ',' << int(s.eyeClosedLeft) << ',' << int(s.eyeClosedRight)
+      << ',' << int(s.mouthEmotion) << ',' << int(s.mouthShape) << ',' << int(s.mouthClosed) << ','
+      << int(s.asymmetry) << ',' << int(o.validMask);
+}
+
+void writeRare(std::ostream& out, const StateOutput& o) {
+  for (const RareClass& k : kRare) out << ',' << o.probs[size_t(k.state)][size_t(k.index)].raw();
+}
+
+int video(const std::string& clip, const std::string& outDir, const std::string& modelPath,
+          StatePrior prior, const std::string& configDir) {
+  std::string error;
+  auto source = openFrameSource("file:" + clip, error);
+  if (!source) throw std::runtime_error(error);
+  ChainOptions options;
+  options.states = StatesMode::Off;  // the landmarks do not depend on it
+  ReferenceChain device(ModelPaths::fromConfigDir(configDir), options);
+  const StateModel layout;
+  std::optional<StateModel> model;
+  if (!modelPath.empty()) model = loadStateModel(modelPath);
+  std::optional<Recognisers> rec;
+  if (model) rec.emplace(*model, prior);
   std::ofstream feat(outDir + "/features.bin", std::ios::binary);
-  std::ofstream states(outDir + "/states.csv");
-  if (!feat || !states) throw std::runtime_error("cannot write to " + outDir);
-  states << "frame,face";
-  for (const char* c : {"c1", "c2", "c3"}) {
-    for (const char* s : {"fr", "el", "er", "emo", "shp", "clo", "asym"})
-      states << ',' << c << '_' << s;
-    states << ',' << c << "_valid";
+  std::ofstream lmOut(outDir + "/landmarks.csv");
+  std::ofstream states, person;
+  if (model) {
+    states.open(outDir + "/states.csv");
+    states << "frame,face";
+    for (size_t v = 0; v < rec->all.size(); ++v) {
+      for (const char* s : kStateColumns) states << ',' << kVariants[v] << '_' << s;
+      states << ',' << kVariants[v] << "_valid";
+    }
+    states << ",c3_templates";
+    for (const RareClass& k : kRare) states << ",c1_p_" << k.column;
+    if (rec->personal) {
+      for (const RareClass& k : kRare) states << ",p_p_" << k.column;
+      person.open(outDir + "/person.csv");
+      person << "frame,regions,gates";
+      for (int i = 0; i < kTextureSlots; ++i) person << ",z" << i;
+      for (int i = 0; i < kGeoCount; ++i) person << ",g" << i;
+      for (int i = 0; i < kGeoCount; ++i) person << ",n" << i;
+      person << '\n';
+    }
+    states << '\n';
   }
-  // C1's probability of each rare class (Q1_14 raw), for threshold-free
-  // comparisons; the mouth is "open" where the closed classifier says no.
-  struct RareClass {
-    const char* column;
-    StateId state;
-    int index;  // class index: binary no/yes, tristate -1/0/1
-  };
-  static constexpr RareClass kRare[] = {
-      {"fr", StateId::BrowFrown, 1},      {"el", StateId::EyeClosedLeft, 1},
-      {"er", StateId::EyeClosedRight, 1}, {"emo-1", StateId::MouthEmotion, 0},
-      {"emo1", StateId::MouthEmotion, 2}, {"shp-1", StateId::MouthShape, 0},
-      {"shp1", StateId::MouthShape, 2},   {"open", StateId::MouthClosed, 0},
-      {"asym-1", StateId::Asymmetry, 0},  {"asym1", StateId::Asymmetry, 2}};
-  states << ",c3_templates";
-  for (const RareClass& k : kRare) states << ",c1_p_" << k.column;
-  states << '\n';
-  std::optional<reference::Landmarks> tracked;
-  cv::Mat bgr, grey;
+  if (!feat || !lmOut || (model && !states)) throw std::runtime_error("cannot write to " + outDir);
+  Frame frame;
+  size_t frames = 0, faces = 0;
   double usSum = 0;
   int usCount = 0;
-  for (uint32_t frame = 0; cap.read(bgr); ++frame) {
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    std::optional<reference::Landmarks> lm;
-    if (tracked) lm = landmarker.refine(grey, landmarker.boxOf(*tracked));
-    if (!lm) lm = landmarker.find(grey, false);
-    tracked = lm;
-    states << frame << ',' << (lm ? 1 : 0);
-    if (lm && frame % uint32_t(every) == 0) {
-      Record rec = makeRecord(grey, toFixed(*lm), layout, nullptr);
-      rec.item = frame;
-      writeRecord(feat, rec);
+  while (source->next(frame) == FrameStatus::Ok) {
+    ++frames;
+    const AuFrame out = device.process(frame);
+    const bool face = (out.flags & frame_flags::kFacePresent) != 0;
+    if (face) {
+      ++faces;
+      const Landmarks68& lm = device.lastFaceLandmarks();
+      const cv::Mat grey(frame.grey.height, frame.grey.width, CV_8U,
+                         const_cast<uint8_t*>(frame.grey.data), size_t(frame.grey.stride));
+      Record r = makeRecord(grey, lm, layout, nullptr);
+      r.item = frame.index;
+      writeRecord(feat, r);
+      lmOut << frame.index;
+      for (const auto& p : lm) lmOut << ',' << p.x.raw() << ',' << p.y.raw();
+      lmOut << '\n';
     }
-    StateOutput c1;
-    for (auto& r : recognisers) {
-      StateOutput o;
-      if (lm) {
+    if (!rec) continue;
+    states << frame.index << ',' << (face ? 1 : 0);
+    std::vector<StateOutput> outs(rec->all.size());
+    for (size_t v = 0; v < rec->all.size(); ++v) {
+      StateRecogniser& r = rec->all[v];
+      if (face) {
         const auto t0 = std::chrono::steady_clock::now();
-        o = r.process(view(grey), toFixed(*lm));
-        if (&r == &recognisers.back()) {
+        outs[v] = r.process(frame.grey, device.lastFaceLandmarks());
+        if (v + 1 == rec->all.size()) {
           usSum += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                        .count();
           ++usCount;
         }
       } else {
-        r.reset();
+        r.noFace();
       }
-      const FaceStates& s = o.states;
-      states << ',' << int(s.browFrown) << ',' << int(s.eyeClosedLeft) << ','
-             << int(s.eyeClosedRight) << ',' << int(s.mouthEmotion) << ',' << int(s.mouthShape)
-             << ',' << int(s.mouthClosed) << ',' << int(s.asymmetry) << ',' << int(o.validMask);
-      if (&r == &recognisers.front()) c1 = o;
-      if (&r == &recognisers.back()) states << ',' << int(o.templateMask);
+      writeStates(states, outs[v]);
     }
-    if (recognisers.empty()) {
-      // Without a model: empty state, valid, template and probability cells.
-      states << std::string(3 * (kStateCount + 1) + 1 + std::size(kRare), ',');
-    } else {
-      for (const RareClass& k : kRare)
-        states << ',' << c1.probs[size_t(k.state)][size_t(k.index)].raw();
+    states << ',' << int(outs[2].templateMask);
+    writeRare(states, outs[0]);
+    if (rec->personal) {
+      writeRare(states, outs[3]);
+      if (face) {
+        const PersonFrame& pf = rec->all[3].lastPersonFrame();
+        person << frame.index << ',' << int(pf.regionMask) << ',' << int(pf.gateMask);
+        for (int32_t z : pf.texture) person << ',' << z;
+        for (int16_t g : pf.geo) person << ',' << g;
+        for (int16_t g : pf.neutral) person << ',' << g;
+        person << '\n';
+      }
     }
     states << '\n';
   }
-  if (!recognisers.empty()) {
-    const TemplateStats t = recognisers.back().templateStats();
+  if (!feat || !lmOut || (model && !states)) throw std::runtime_error("write error in " + outDir);
+  std::ofstream info(outDir + "/clip.txt");
+  info << "fps=" << source->fps() << " frames=" << frames << " faces=" << faces << '\n';
+  if (!info) throw std::runtime_error("write error in " + outDir);
+  std::printf("frames=%zu faces=%zu", frames, faces);
+  if (rec) {
+    const TemplateStats t = rec->all[2].templateStats();
     std::printf(
-        "template_hits=%llu template_misses=%llu added=%llu evicted=%llu checked=%llu "
-        "refuted=%llu c3_us_per_frame=%.1f\n",
+        " template_hits=%llu template_misses=%llu added=%llu evicted=%llu checked=%llu "
+        "refuted=%llu last_us_per_frame=%.1f",
         (unsigned long long)t.hits, (unsigned long long)t.misses, (unsigned long long)t.added,
         (unsigned long long)t.evicted, (unsigned long long)t.checked, (unsigned long long)t.refuted,
         usCount ? usSum / usCount : 0.0);
   }
+  std::printf("\n");
   return 0;
 }
 
@@ -394,7 +456,8 @@ int score(const std::string& featPath, const std::string& modelPath, const std::
     }
   }
   out << ",eye_left_0,eye_left_1\n";
-  constexpr size_t kRecordBytes = 8 + 48 + kRecordLbpBytes;
+  constexpr size_t kGeoBytes = 2 * kGeoCount;
+  constexpr size_t kRecordBytes = 8 + 2 * kGeoBytes + kRecordLbpBytes;
   std::vector<uint8_t> buf(kRecordBytes);
   std::array<int16_t, kMaxFeatureCount> x{};
   for (size_t rec = 0; in.read(reinterpret_cast<char*>(buf.data()), kRecordBytes); ++rec) {
@@ -407,8 +470,8 @@ int score(const std::string& featPath, const std::string& modelPath, const std::
     }
     auto features = [&](Region r, bool mirroredGeo) {
       const int n = lbpFeatureCount(model.region(r).grid);
-      for (int i = 0; i < n; ++i) x[i] = buf[56 + offset[int(r)] + i];
-      for (int i = 0; i < kGeoCount; ++i) x[n + i] = geoAt(mirroredGeo ? 32 : 8, i);
+      for (int i = 0; i < n; ++i) x[i] = buf[8 + 2 * kGeoBytes + offset[int(r)] + i];
+      for (int i = 0; i < kGeoCount; ++i) x[n + i] = geoAt(mirroredGeo ? 8 + kGeoBytes : 8, i);
       return std::span<const int16_t>(x.data(), size_t(n + kGeoCount));
     };
     out << rec;
@@ -427,8 +490,8 @@ int score(const std::string& featPath, const std::string& modelPath, const std::
 int usage() {
   std::fprintf(stderr,
                "usage: mien-states-features images LIST OUT_DIR [--augment N] [--seed S]\n"
-               "       mien-states-features video CLIP OUT_DIR [--model M] [--every K] "
-               "[--prior filtered|observed]\n"
+               "       mien-states-features video CLIP OUT_DIR [--model M] "
+               "[--prior filtered|observed] [--config-dir DIR]\n"
                "       mien-states-features score FEATURES MODEL OUT_CSV\n");
   return 2;
 }
@@ -454,8 +517,9 @@ int main(int argc, char** argv) {
       if (prior != "filtered" && prior != "observed") {
         throw std::runtime_error("--prior must be filtered or observed, not '" + prior + "'");
       }
-      return video(a[1], a[2], option("--model", ""), std::stoi(option("--every", "1")),
-                   prior == "observed" ? StatePrior::Observed : StatePrior::Filtered);
+      return video(a[1], a[2], option("--model", ""),
+                   prior == "observed" ? StatePrior::Observed : StatePrior::Filtered,
+                   option("--config-dir", MIEN_DEFAULT_CONFIG_DIR));
     }
     if (a[0] == "score" && a.size() == 4) return score(a[1], a[2], a[3]);
     return usage();

@@ -29,6 +29,7 @@ import numpy as np
 from sklearn.svm import LinearSVC
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import person  # noqa: E402
 import states_data as sd  # noqa: E402
 import warp_faces  # noqa: E402
 
@@ -68,6 +69,7 @@ CLIP_WEIGHT = 3.0
 # to (--calibration cv).
 CALIBRATION_FOLDS = 4
 REGION_ID = {"face": 0, "brows": 1, "eye_right": 2, "eye_left": 3, "mouth": 4}
+MODEL_VERSION = 2  # states::kStateModelVersion
 # Region layout: must equal states::defaultRegions() (the extractor used it).
 REGIONS = [  # region, anchor, size, grid, centreA, centreB, side, mirrored
     (0, 0, 44, 6, 0.0, 0.5, 2.3, 0), (1, 0, 30, 5, 0.0, -0.4, 1.2, 0),
@@ -220,7 +222,7 @@ def teacher_labels(rows, rec, hand, mp_eyes=None):
 
 def features(rec, region, geo_field="geo"):
     lo, hi = sd.LBP_OFFSET[region]
-    x = np.empty((len(rec), hi - lo + 12), dtype=np.float32)
+    x = np.empty((len(rec), hi - lo + sd.NGEO), dtype=np.float32)
     x[:, :hi - lo] = np.asarray(rec["lbp"][:, lo:hi], dtype=np.float32) * HIST_SCALE
     x[:, hi - lo:] = np.asarray(rec[geo_field], dtype=np.float32) * GEO_SCALE
     return x
@@ -312,15 +314,17 @@ def quantise(w, b, phi, psi, n_hist):
     shift = int(np.floor(np.log2(32767 / max(np.abs(w_rt).max(), 1e-12))))
     shift = max(0, min(shift, 24))
     wq = np.clip(np.round(w_rt * 2 ** shift), -32767, 32767).astype(np.int16)
-    bq = int(np.clip(round(b * 2 ** shift), -(2 ** 30) + 1, 2 ** 30 - 1))
+    bq = int(np.clip(round(b * 2 ** shift), -(2 ** 29) + 1, 2 ** 29 - 1))
     slope = int(round(phi / 2 ** shift * 2 ** 24))
     intercept = int(np.clip(round(-psi * 2 ** 24), -(2 ** 31), 2 ** 31 - 1))
     return dict(bias=bq, shift=shift, slope=slope, intercept=intercept, weights=wq)
 
 
-def write_model(path, classifiers):
+def write_model(path, classifiers, section=None):
+    """The model file (docs/state-model.md, version 2): the SVMs, then the
+    person-relative stage (person.person_section's bytes, or none)."""
     out = bytearray(b"MIENSTAT")
-    out += struct.pack("<HHHH", 1, 5, 6, 12)
+    out += struct.pack("<HHHH", MODEL_VERSION, 5, 6, sd.NGEO)
     for reg, anchor, size, grid, ca, cb, side, mir in REGIONS:
         q = lambda v: int(round(v * 4096))
         out += struct.pack("<BBBBBBhhh", reg, anchor, size, grid, mir, 0, q(ca), q(cb), q(side))
@@ -331,6 +335,7 @@ def write_model(path, classifiers):
         for s in svms:
             out += struct.pack("<ibBBBii", s["bias"], s["shift"], 0, 0, 0, s["slope"], s["intercept"])
             out += s["weights"].astype("<i2").tobytes()
+    out += section if section is not None else struct.pack("<BBBB", 0, 0, 0, 0)
     out += struct.pack("<I", zlib.crc32(bytes(out)) & 0xFFFFFFFF)
     with open(path, "wb") as f:
         f.write(out)
@@ -409,23 +414,82 @@ def synthetic_smirks(a, tool_key, listing):
     return features(srec[ok], "face"), y[ok].astype(int), source[np.asarray(srec["item"])][ok]
 
 
+# What the features depend on: the sources of the patch, LBP and measure
+# code and of the landmarks (the reference stages for the images, the
+# device chain for the clips). A change there invalidates the cached
+# features; other changes (the classifiers, the neutral model) do not need
+# the 10 minutes of extraction again.
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+IMAGE_FEATURE_SOURCES = ["firmware/core/states/patches.cpp", "firmware/core/states/patches.h",
+                         "firmware/core/states/lbp.cpp", "firmware/core/states/lbp.h",
+                         "firmware/core/states/geometry.cpp", "firmware/core/states/geometry.h",
+                         "firmware/core/fixed", "firmware/core/image", "firmware/app/reference",
+                         "tools/states/states_features.cpp"]
+CLIP_FEATURE_SOURCES = IMAGE_FEATURE_SOURCES + ["firmware/core/track", "firmware/core/fit", "firmware/app",
+                                                "drivers/camera", "config/candide3_landmarks.txt",
+                                                "config/candide3_aus.txt"]
+
+
+def source_key(paths):
+    """sha1 of the named files (folders: every file below them, sorted)."""
+    import hashlib
+    h = hashlib.sha1()
+    for p in paths:
+        full = os.path.join(ROOT, p)
+        files = [full] if os.path.isfile(full) else sorted(
+            os.path.join(d, f) for d, _, fs in os.walk(full) for f in fs)
+        for f in files:
+            h.update(os.path.relpath(f, ROOT).encode())
+            h.update(open(f, "rb").read())
+    return h.hexdigest()
+
+
+def file_key(paths):
+    """sha1 of the files' bytes (absent files count as empty)."""
+    import hashlib
+    h = hashlib.sha1()
+    for p in paths:
+        h.update(p.encode())
+        if os.path.exists(p):
+            with open(p, "rb") as f:
+                for chunk in iter(lambda: f.read(1 << 22), b""):
+                    h.update(chunk)
+    return h.hexdigest()
+
+
+def run_clip(a, clip, out_dir, model=None):
+    """mien-states-features video of one clip (videos/CLIP) into out_dir:
+    the device chain's landmarks and features, and with a model its states
+    and person.csv."""
+    os.makedirs(out_dir, exist_ok=True)
+    cmd = [a.features_tool, "video", os.path.join(a.data, "videos", clip), out_dir]
+    if model:
+        cmd += ["--model", model]
+    subprocess.run(cmd, check=True, capture_output=True)
+
+
+def load_clip_records(d):
+    path = os.path.join(d, "features.bin")
+    if os.path.getsize(path) == 0:  # no face in the whole clip
+        return np.zeros(0, dtype=sd.RECORD)
+    return sd.load_records(path)
+
+
 def clip_frames(a, tool_key, labels):
     """Feature records of every frame of the hand-labelled clips: stem ->
     (records, frame -> record index; frames without a face have none),
-    extracted once per extractor with mien-states-features video, as
-    evaluate.py does."""
+    extracted once per extractor with mien-states-features video, whose
+    landmarks are the device chain's."""
     out = {}
     for clip in sorted({l["clip"] for l in labels}):
-        stem = clip.rsplit(".", 1)[0]
+        stem = sd.clip_stem(clip)
         d = os.path.join(a.build, "clips", stem)
         key_path = os.path.join(d, "extractor.sha1")
         if not (os.path.exists(key_path) and open(key_path).read() == tool_key):
             log(f"      features of {clip}")
-            os.makedirs(d, exist_ok=True)
-            subprocess.run([a.features_tool, "video", os.path.join(a.data, "videos", clip), d], check=True,
-                           capture_output=True)
+            run_clip(a, clip, d)
             open(key_path, "w").write(tool_key)
-        rec = sd.load_records(os.path.join(d, "features.bin"))
+        rec = load_clip_records(d)
         out[stem] = (rec, {int(f): i for i, f in enumerate(np.asarray(rec["item"]))})
     return out
 
@@ -448,7 +512,7 @@ def clip_samples(clips, labels, name, leave_out):
     return np.concatenate(xs), np.array(ys), np.full(len(ys), CLIP_WEIGHT), np.array(cs)
 
 
-def train_classifiers(a, rec, labels, person, train, smirks, clips, clip_labels, leave_out, quiet=False):
+def train_classifiers(a, rec, labels, persons, train, smirks, clips, clip_labels, leave_out, quiet=False):
     """The SVMs of every classifier, trained on the records in the mask
     train, the synthetic smirks (asymmetry only) and the labelled frames of
     the clips not left out (clip_frames, video_labels); their calibration;
@@ -461,7 +525,7 @@ def train_classifiers(a, rec, labels, person, train, smirks, clips, clip_labels,
         t1 = time.time()
         x, y, idx = samples(rec, labels, name, region, train)
         weight = None
-        group = person[idx]
+        group = persons[idx]
         if name == "asymmetry" and len(smirk_y):
             weight = np.concatenate([np.ones(len(y)), np.full(len(smirk_y), SMIRK_WEIGHT)])
             x, y = np.concatenate([x, smirk_x]), np.concatenate([y, smirk_y])
@@ -486,12 +550,128 @@ def train_classifiers(a, rec, labels, person, train, smirks, clips, clip_labels,
                 phi, psi = fit_calibration(out_of_fold_scores(x, pos, C, weight, group), pos)
             else:
                 phi, psi = fit_calibration(s, pos)
-            svms.append(quantise(clf.coef_[0], clf.intercept_[0], phi, psi, x.shape[1] - 12))
+            svms.append(quantise(clf.coef_[0], clf.intercept_[0], phi, psi, x.shape[1] - sd.NGEO))
             say(f"      svm {c}: train acc {np.mean((s > 0) == pos):.3f}, phi {phi:.3f} psi {psi:.3f}, "
                 f"{time.time() - t1:.0f} s")
         models[name] = svms
         counts[name] = {str(c): int((y == c).sum()) for c in classes}
     return models, counts
+
+
+class SvmSets:
+    """The SVMs trained without the labelled clips of some people (a set of
+    person folds), each computed once and kept in BUILD/svms/ while the
+    extractor, the labels and this file stay the same."""
+
+    def __init__(self, a, rec, labels, persons, train, smirks, clips, clip_labels, tool_key):
+        import hashlib
+        import pickle
+        self.args = (a, rec, labels, persons, train, smirks, clips, clip_labels)
+        self.a = a
+        self.pickle = pickle
+        lab = "".join(open(p).read() for p in sorted(
+            [os.path.join(sd.LABELS_DIR, f) for f in os.listdir(sd.LABELS_DIR) if f.endswith(".csv")] +
+            [sd.CLIP_LABELS, sd.MORE_CLIP_LABELS]) if os.path.exists(p))
+        # What the SVMs depend on: the features, the labels, the training
+        # code and its settings (not the rest of this file).
+        import inspect
+        code = "".join(inspect.getsource(f) for f in (
+            teacher_labels, features, samples, cap_per_class, fit_calibration, fit_svm, out_of_fold_scores,
+            quantise, clip_samples, train_classifiers))
+        settings = repr((HIST_SCALE, GEO_SCALE, CLASSIFIERS, SVM_C, SMIRK_WEIGHT, CLIP_SPREAD, CLIP_SPREAD_DEFAULT,
+                         CLIP_WEIGHT, CALIBRATION_FOLDS, a.C, a.cap, a.seed, a.calibration, a.smirks, a.augment,
+                         a.mp_measures))
+        self.key = hashlib.sha1((tool_key + lab + code + settings + json.dumps(clip_labels, sort_keys=True))
+                                .encode()).hexdigest()
+        self.clip_stems = sorted(clips)
+
+    def fold_stems(self, folds):
+        return tuple(s for s in self.clip_stems if person.fold_of(s) in folds)
+
+    def get(self, folds):
+        """(models, counts) without the clips of the people in folds."""
+        name = "all" if not folds else "without_" + "_".join(str(f) for f in sorted(folds))
+        path = os.path.join(self.a.build, "svms", name + ".pkl")
+        if os.path.exists(path):
+            key, value = self.pickle.load(open(path, "rb"))
+            if key == self.key:
+                return value
+        a, rec, labels, persons, train, smirks, clips, clip_labels = self.args
+        t1 = time.time()
+        value = train_classifiers(a, rec, labels, persons, train, smirks, clips, clip_labels,
+                                  self.fold_stems(folds), quiet=bool(folds))
+        if folds:
+            log(f"      SVMs without person folds {sorted(folds)}: {time.time() - t1:.0f} s")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        self.pickle.dump((self.key, value), open(path, "wb"))
+        return value
+
+
+def fold_model(a, trainer, clips, clip_labels, folds, fusion, path):
+    """A model file of the SVMs without the people of folds, the neutral
+    prior of the other people's clips, and the given fusion."""
+    models, _ = trainer.get(folds)
+    keep = set(trainer.clip_stems) - set(trainer.fold_stems(folds))
+    prior = person.neutral_prior(clips, clip_labels, keep)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    write_model(path, models, person.person_section(prior, fusion))
+    return path
+
+
+def clip_of(clip_labels):
+    return {sd.clip_stem(l["clip"]): l["clip"] for l in clip_labels}
+
+
+def fold_rows(a, trainer, clips, clip_labels, without, stems, tag):
+    """person.csv rows of the clips `stems`, run with the SVMs trained
+    without the people of the folds `without` (and no fusion)."""
+    path = fold_model(a, trainer, clips, clip_labels, without, person.zero_fusion(),
+                      os.path.join(a.build, "folds", tag, "state_model.bin"))
+    names, out = clip_of(clip_labels), {}
+    for stem in stems:
+        d = os.path.join(a.build, "folds", tag, "clips", stem)
+        run_clip(a, names[stem], d, path)
+        out[stem] = person.read_person(os.path.join(d, "person.csv"))
+    return out
+
+
+def person_stage(a, trainer, clips, clip_labels, models):
+    """The person section of the shipped model: the fusion trained on every
+    labelled clip frame, each clip's texture and neutral estimate coming
+    from SVMs trained without its person's fold (as a new person's would)."""
+    log("[3/5] person-relative stage: texture and neutral of each clip from SVMs without its person")
+    rows = {}
+    for k in range(person.FOLDS):
+        rows.update(fold_rows(a, trainer, clips, clip_labels, (k,), trainer.fold_stems((k,)), str(k)))
+    fusion = person.train_fusion(rows, clip_labels, log)
+    prior = person.neutral_prior(clips, clip_labels, set(trainer.clip_stems))
+    counts = {}
+    for name, classes in person.CLASSIFIERS:
+        _, y, _ = person.samples(rows, clip_labels, name)
+        counts[name] = {str(c): int(np.sum(y == c)) for c in classes}
+    return person.person_section(prior, fusion), counts
+
+
+def heldout_runs(a, trainer, clips, clip_labels):
+    """Every labelled clip run through a model that never saw its person:
+    for the person's fold k, SVMs without fold k, and a fusion trained on
+    the other folds' frames whose texture came from SVMs without k and
+    their own fold (so that no figure of fold k depends on its labels).
+    BUILD/heldout/STEM/states.csv for evaluate.py."""
+    log("[6/6] held-out runs: each person's clips through a model trained without that person's fold")
+    names = clip_of(clip_labels)
+    for k in range(person.FOLDS):
+        inner = {}
+        for j in range(person.FOLDS):
+            if j != k:
+                inner.update(fold_rows(a, trainer, clips, clip_labels, (k, j), trainer.fold_stems((j,)),
+                                       f"{min(k, j)}_{max(k, j)}_for_{j}"))
+        fusion = person.train_fusion(inner, clip_labels, lambda m: None)
+        path = fold_model(a, trainer, clips, clip_labels, (k,), fusion,
+                          os.path.join(a.build, "heldout_models", str(k), "state_model.bin"))
+        for stem in trainer.fold_stems((k,)):
+            run_clip(a, names[stem], os.path.join(a.build, "heldout", stem), path)
+        log(f"      fold {k}: {len(trainer.fold_stems((k,)))} clips")
 
 
 def main():
@@ -513,9 +693,10 @@ def main():
                     help="fit eq. 1-2 to out-of-fold scores (person-level folds) or to the training scores")
     ap.add_argument("--no-clips", dest="clips", action="store_false",
                     help="train without the hand-labelled clip frames (CLIP_WEIGHT)")
-    ap.add_argument("--leave-out-clips", action="store_true",
-                    help="also train one model per labelled clip without that clip's frames, in "
-                         "BUILD/clip_models/STEM/ (evaluate.py --clip-models: clip figures on unseen clips)")
+    ap.add_argument("--heldout", action="store_true",
+                    help="also run every labelled clip through a model that never saw its person: SVMs and "
+                         "fusion trained without the person's fold (nested: the fusion's own texture inputs "
+                         "from SVMs without either fold), states in BUILD/heldout/STEM/ for evaluate.py")
     a = ap.parse_args()
     t0 = time.time()
 
@@ -525,10 +706,10 @@ def main():
     feat_path = os.path.join(img_dir, "features.bin")
     list_path = os.path.join(img_dir, "list.txt")
     listing = "".join(p + ("\ttight" if tight else "") + "\n" for p, tight, *_ in rows)
-    # The features depend on the images and on the extractor (the core's
-    # patch and LBP code): a rebuilt extractor invalidates the cache.
+    # The features depend on the images and on the extractor's sources
+    # (IMAGE_FEATURE_SOURCES): a change there invalidates the cache.
     import hashlib
-    tool_key = hashlib.sha1(open(a.features_tool, "rb").read()).hexdigest()
+    tool_key = source_key(IMAGE_FEATURE_SOURCES)
     key_path = os.path.join(img_dir, "extractor.sha1")
     cached = os.path.exists(feat_path) and os.path.exists(list_path) and os.path.exists(key_path) and \
         open(list_path).read() == listing and open(key_path).read() == tool_key
@@ -542,15 +723,15 @@ def main():
         log(f"[1/5] features up to date in {feat_path}")
     rec = sd.load_records(feat_path)
     items = np.asarray(rec["item"])
-    person = np.array([rows[i][3] for i in items])
+    persons = np.array([rows[i][3] for i in items])
     dataset = np.array([rows[i][2] for i in items])
     # Person-level split; the smile set has no identities, so it only trains.
-    test = np.array([sd.test_person(p) for p in person]) & (dataset != "smiles")
-    log(f"      {len(rec)} records, {len(set(person[test]))} held-out people, {time.time() - t0:.0f} s")
+    test = np.array([sd.test_person(p) for p in persons]) & (dataset != "smiles")
+    log(f"      {len(rec)} records, {len(set(persons[test]))} held-out people, {time.time() - t0:.0f} s")
     smirks = synthetic_smirks(a, tool_key, listing)
     smirk_y = smirks[1]
     clip_labels = sd.video_labels(a.data) if a.clips else []
-    clips = clip_frames(a, tool_key, clip_labels)
+    clips = clip_frames(a, source_key(CLIP_FEATURE_SOURCES), clip_labels)
     if clips:
         log(f"      labelled clips: {', '.join(clips)} ({sum(len(r) for r, _ in clips.values())} frames with a face, "
             f"{len(clip_labels)} labelled)")
@@ -578,13 +759,29 @@ def main():
                                calibration=(f"eq. 1-2 fitted to out-of-fold scores ({CALIBRATION_FOLDS} person-level "
                                             "folds)" if a.calibration == "cv" else
                                             "eq. 1-2 fitted to the training scores"), classifiers={})
-    models, counts = train_classifiers(a, rec, labels, person, ~test, smirks, clips, clip_labels, ())
+    # The SVMs depend on the features themselves: a rebuilt extractor that
+    # gives the same bytes keeps them.
+    trainer = SvmSets(a, rec, labels, persons, ~test, smirks, clips, clip_labels, file_key(
+        [feat_path, os.path.join(a.build, "smirks", "records", "features.bin")] +
+        [os.path.join(a.build, "clips", s, "features.bin") for s in sorted(clips)]))
+    models, counts = trainer.get(())
     for name, c in counts.items():
         manifest["classifiers"][name] = dict(train_counts=c)
 
     os.makedirs(a.out, exist_ok=True)
     model_path = os.path.join(a.out, "state_model.bin")
-    size = write_model(model_path, models)
+    section = None
+    if clips:
+        section, fused_counts = person_stage(a, trainer, clips, clip_labels, models)
+        manifest["person"] = dict(
+            neutral=person.NEUTRAL, gate_probability=person.GATE,
+            fused_features={k: dict(texture=v[0], measures=v[1], kinds=list(v[2]), C=v[3])
+                            for k, v in person.FEATURES.items()},
+            folds=f"{person.FOLDS} person folds (crc32 of the person, states_data.clip_person)",
+            fused_training=("each clip's texture and neutral from SVMs trained without its person's fold "
+                            "(BUILD/folds/K/), the fused logistic scores on all labelled clip frames"),
+            fused_counts=fused_counts)
+    size = write_model(model_path, models, section)
     log(f"[4/5] wrote {model_path} ({size} bytes)")
 
     log("[5/5] held-out evaluation through the core's integer code")
@@ -638,14 +835,8 @@ def main():
     manifest["model_crc32"] = f"{zlib.crc32(open(model_path, 'rb').read()) & 0xFFFFFFFF:08x}"
     with open(os.path.join(a.out, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=1)
-    if a.leave_out_clips:
-        for stem in clips:
-            t1 = time.time()
-            loco, _ = train_classifiers(a, rec, labels, person, ~test, smirks, clips, clip_labels, (stem,), quiet=True)
-            path = os.path.join(a.build, "clip_models", stem, "state_model.bin")
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-            write_model(path, loco)
-            log(f"      without {stem}: {path}, {time.time() - t1:.0f} s")
+    if a.heldout and clips:
+        heldout_runs(a, trainer, clips, clip_labels)
     log(f"done in {time.time() - t0:.0f} s")
 
 

@@ -67,6 +67,33 @@ class Writer {
   std::vector<uint8_t> out;
 };
 
+// One linear score as the file holds it, an SVM's or a fused one: i32 bias,
+// i8 weightShift, u8[3] 0, i32 slope (Q.24), i32 intercept (Q.24), then the
+// i16 weights (their count sized by the caller).
+template <class Score>
+void readScore(Reader& r, Score& s) {
+  s.bias = r.i32();
+  s.weightShift = int8_t(r.u8());
+  r.u8();
+  r.u8();
+  r.u8();
+  s.calibration.slopeQ24 = r.i32();
+  s.calibration.interceptQ24 = r.i32();
+  for (int16_t& x : s.weights) x = r.i16();
+}
+
+template <class Score>
+void writeScore(Writer& w, const Score& s) {
+  w.u32(uint32_t(s.bias));
+  w.u8(uint8_t(s.weightShift));
+  w.u8(0);
+  w.u8(0);
+  w.u8(0);
+  w.u32(uint32_t(s.calibration.slopeQ24));
+  w.u32(uint32_t(s.calibration.interceptQ24));
+  for (int16_t x : s.weights) w.u16(uint16_t(x));
+}
+
 }  // namespace
 
 Region classifierRegion(Classifier c) {
@@ -212,15 +239,7 @@ void parsePerson(Reader& r, std::string_view name, StateModel& m) {
     f.classCount = classCount;
     for (int k = 0; k < scoreCount; ++k) {
       r.need(kSvmHeaderBytes + 2 * size_t(kFusionFeatureCount), classifierName(c));
-      FusionScore& s = f.scores[size_t(k)];
-      s.bias = r.i32();
-      s.weightShift = int8_t(r.u8());
-      r.u8();
-      r.u8();
-      r.u8();
-      s.calibration.slopeQ24 = r.i32();
-      s.calibration.interceptQ24 = r.i32();
-      for (int16_t& w : s.weights) w = r.i16();
+      readScore(r, f.scores[size_t(k)]);
     }
   }
 }
@@ -246,17 +265,7 @@ void writePerson(Writer& w, const StateModel& m) {
     w.u8(uint8_t(f.classCount));
     w.u8(uint8_t(scoreCount));
     w.u8(0);
-    for (int k = 0; k < scoreCount; ++k) {
-      const FusionScore& s = f.scores[size_t(k)];
-      w.u32(uint32_t(s.bias));
-      w.u8(uint8_t(s.weightShift));
-      w.u8(0);
-      w.u8(0);
-      w.u8(0);
-      w.u32(uint32_t(s.calibration.slopeQ24));
-      w.u32(uint32_t(s.calibration.interceptQ24));
-      for (int16_t x : s.weights) w.u16(uint16_t(x));
-    }
+    for (int k = 0; k < scoreCount; ++k) writeScore(w, f.scores[size_t(k)]);
   }
 }
 
@@ -332,18 +341,11 @@ StateModel parseStateModel(std::span<const uint8_t> bytes, std::string_view name
     c.svms.resize(svmCount);
     for (LinearSvm& s : c.svms) {
       r.need(kSvmHeaderBytes + 2 * size_t(dim), classifierName(c.id));
-      s.bias = r.i32();
-      s.weightShift = int8_t(r.u8());
-      r.u8();
-      r.u8();
-      r.u8();
-      s.calibration.slopeQ24 = r.i32();
-      s.calibration.interceptQ24 = r.i32();
+      s.weights.resize(dim);
+      readScore(r, s);
       if (s.bias <= -(1 << 29) || s.bias >= (1 << 29)) {
         fail(name, std::string(classifierName(c.id)) + " bias out of range");
       }
-      s.weights.resize(dim);
-      for (int16_t& w : s.weights) w = r.i16();
     }
   }
   parsePerson(r, name, m);
@@ -378,16 +380,7 @@ std::vector<uint8_t> serialiseStateModel(const StateModel& m) {
     w.u8(uint8_t(c.classCount));
     w.u8(uint8_t(c.svms.size()));
     w.u32(dim);
-    for (const LinearSvm& s : c.svms) {
-      w.u32(uint32_t(s.bias));
-      w.u8(uint8_t(s.weightShift));
-      w.u8(0);
-      w.u8(0);
-      w.u8(0);
-      w.u32(uint32_t(s.calibration.slopeQ24));
-      w.u32(uint32_t(s.calibration.interceptQ24));
-      for (int16_t x : s.weights) w.u16(uint16_t(x));
-    }
+    for (const LinearSvm& s : c.svms) writeScore(w, s);
   }
   writePerson(w, m);
   w.u32(wire::crc32(w.out));

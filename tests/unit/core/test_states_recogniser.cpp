@@ -362,6 +362,24 @@ StateModel pseudoRandomModel(uint32_t seed) {
   return m;
 }
 
+// 64-bit FNV-1a over the bytes of each value, little-endian.
+struct Fnv1a {
+  uint64_t value = 14695981039346656037ull;
+  void add(int64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      value ^= uint64_t(v >> (8 * i)) & 0xff;
+      value *= 1099511628211ull;
+    }
+  }
+};
+
+uint32_t stateWord(const FaceStates& st) {
+  return uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |
+         uint32_t(st.eyeClosedRight) << 2 | uint32_t(int(st.mouthEmotion) + 1) << 3 |
+         uint32_t(int(st.mouthShape) + 1) << 5 | uint32_t(st.mouthClosed) << 7 |
+         uint32_t(int(st.asymmetry) + 1) << 8;
+}
+
 TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   const IntPose poses[] = {{160, 100, 60, 1, 0, 1},   {163, 102, 62, 24, 7, 25},
                            {158, 99, 58, 12, -5, 13}, {160, 101, 66, 4, 3, 5},
@@ -369,41 +387,30 @@ TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   StateOptions opt{StateMode::Templates};
   opt.templateAddProbability = ProbQ(0.7);
   StateRecogniser rec(pseudoRandomModel(2463534242u), opt);
-  uint64_t h = 14695981039346656037ull;
-  auto add = [&h](int64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      h ^= uint64_t(v >> (8 * i)) & 0xff;
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a h;
   std::set<uint32_t> stateWords;
   for (int k = 0; k < 36; ++k) {
     const IntFrame f = intFrame(poses[k % 6], k % 5 == 2, k % 7 >= 4);
     const StateOutput o = rec.process(GreyView{f.px.data(), 320, 240, 320}, f.lm);
-    const FaceStates& st = o.states;
-    const uint32_t word = uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |
-                          uint32_t(st.eyeClosedRight) << 2 |
-                          uint32_t(int(st.mouthEmotion) + 1) << 3 |
-                          uint32_t(int(st.mouthShape) + 1) << 5 | uint32_t(st.mouthClosed) << 7 |
-                          uint32_t(int(st.asymmetry) + 1) << 8;
+    const uint32_t word = stateWord(o.states);
     stateWords.insert(word);
-    add(word);
-    add(o.validMask);
-    add(o.templateMask);
+    h.add(word);
+    h.add(o.validMask);
+    h.add(o.templateMask);
     for (const auto& p : o.probs)
-      for (ProbQ q : p) add(q.raw());
+      for (ProbQ q : p) h.add(q.raw());
   }
   const TemplateStats& t = rec.templateStats();
-  add(int64_t(t.hits));
-  add(int64_t(t.misses));
-  add(int64_t(t.added));
-  add(int64_t(t.evicted));
-  add(int64_t(t.checked));
-  add(int64_t(t.refuted));
+  h.add(int64_t(t.hits));
+  h.add(int64_t(t.misses));
+  h.add(int64_t(t.added));
+  h.add(int64_t(t.evicted));
+  h.add(int64_t(t.checked));
+  h.add(int64_t(t.refuted));
   std::printf(
       "state-stage hash: 0x%016llx (%zu state words, templates %llu hits %llu misses %llu "
       "checked)\n",
-      (unsigned long long)h, stateWords.size(), (unsigned long long)t.hits,
+      (unsigned long long)h.value, stateWords.size(), (unsigned long long)t.hits,
       (unsigned long long)t.misses, (unsigned long long)t.checked);
   // The sequence exercises what it hashes: several state combinations, and
   // patches answered both by templates and by the classifiers, and templates
@@ -412,7 +419,7 @@ TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   EXPECT_GT(t.hits, 0u);
   EXPECT_GT(t.misses, 0u);
   EXPECT_GT(t.checked, 0u);
-  EXPECT_EQ(h, 0xeae0a45bbd50956aull) << std::hex << "got 0x" << h;
+  EXPECT_EQ(h.value, 0xeae0a45bbd50956aull) << std::hex << "got 0x" << h.value;
 }
 
 // The person-relative stage on the same integer sequence, with pseudo-random
@@ -451,13 +458,7 @@ TEST(StatesRecogniser, PersonalSequenceHashIsTheSameOnEveryArchitecture) {
     }
   }
   StateRecogniser rec(model, StateOptions{StateMode::Personal});
-  uint64_t h = 14695981039346656037ull;
-  auto add = [&h](int64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      h ^= uint64_t(v >> (8 * i)) & 0xff;
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a h;
   std::set<uint32_t> stateWords;
   for (int k = 0; k < 60; ++k) {
     if (k == 40) {
@@ -465,28 +466,23 @@ TEST(StatesRecogniser, PersonalSequenceHashIsTheSameOnEveryArchitecture) {
     }
     const IntFrame f = intFrame(poses[k % 6], k % 5 == 2, k % 7 >= 4);
     const StateOutput o = rec.process(GreyView{f.px.data(), 320, 240, 320}, f.lm);
-    const FaceStates& st = o.states;
-    const uint32_t word = uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |
-                          uint32_t(st.eyeClosedRight) << 2 |
-                          uint32_t(int(st.mouthEmotion) + 1) << 3 |
-                          uint32_t(int(st.mouthShape) + 1) << 5 | uint32_t(st.mouthClosed) << 7 |
-                          uint32_t(int(st.asymmetry) + 1) << 8;
+    const uint32_t word = stateWord(o.states);
     stateWords.insert(word);
-    add(word);
-    add(o.validMask);
+    h.add(word);
+    h.add(o.validMask);
     for (const auto& p : o.probs)
-      for (ProbQ q : p) add(q.raw());
+      for (ProbQ q : p) h.add(q.raw());
     const PersonFrame& pf = rec.lastPersonFrame();
-    for (int32_t z : pf.texture) add(z);
-    for (int16_t g : pf.neutral) add(g);
-    add(pf.gateMask);
+    for (int32_t z : pf.texture) h.add(z);
+    for (int16_t g : pf.neutral) h.add(g);
+    h.add(pf.gateMask);
   }
   std::printf("personal-stage hash: 0x%016llx (%zu state words, %u mouth samples)\n",
-              (unsigned long long)h, stateWords.size(),
+              (unsigned long long)h.value, stateWords.size(),
               unsigned(rec.neutral().samplesSeen(NeutralGroup::Mouth)));
   EXPECT_GE(stateWords.size(), 2u);
   EXPECT_GT(rec.neutral().samplesSeen(NeutralGroup::Mouth), 0u);
-  EXPECT_EQ(h, 0x59faeed8b5605160ull) << std::hex << "got 0x" << h;
+  EXPECT_EQ(h.value, 0x59faeed8b5605160ull) << std::hex << "got 0x" << h.value;
 }
 
 }  // namespace

@@ -44,13 +44,13 @@ double boxContrast(const GreyView& g, const reference::FaceBox& b) {
   return std::sqrt(std::max(0.0, sum2 / n - mean * mean));
 }
 
-track::PixelBox pixelBox(const reference::FaceBox& b) {
+PixelBox pixelBox(const reference::FaceBox& b) {
   // As reference::DlibLandmarks::predict turns a box into dlib's rectangle.
   return {int32_t(std::lround(b.x)), int32_t(std::lround(b.y)),
           int32_t(std::lround(b.x + b.width)) - 1, int32_t(std::lround(b.y + b.height)) - 1};
 }
 
-reference::FaceBox faceBox(const track::PixelBox& b) {
+reference::FaceBox faceBox(const PixelBox& b) {
   return {float(b.left), float(b.top), float(b.width()), float(b.height())};
 }
 

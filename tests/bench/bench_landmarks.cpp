@@ -35,7 +35,7 @@ using namespace mien;
 
 struct Sample {
   cv::Mat grey;
-  track::PixelBox box;
+  PixelBox box;
 };
 
 struct Fixture {
@@ -51,12 +51,12 @@ GreyView viewOf(const cv::Mat& m) {
   return {m.data, m.cols, m.rows, int(m.step[0])};
 }
 
-reference::FaceBox faceBox(const track::PixelBox& b) {
+reference::FaceBox faceBox(const PixelBox& b) {
   // DlibLandmarks::predict rounds this back to exactly b.
   return {float(b.left), float(b.top), float(b.width()), float(b.height())};
 }
 
-track::PixelBox pixelBox(const reference::FaceBox& b) {
+PixelBox pixelBox(const reference::FaceBox& b) {
   return {int32_t(std::lround(b.x)), int32_t(std::lround(b.y)),
           int32_t(std::lround(b.x + b.width)) - 1, int32_t(std::lround(b.y + b.height)) - 1};
 }
@@ -109,12 +109,12 @@ void runDlib(const Sample& s) {
   benchmark::DoNotOptimize(fixture().dlib->predict(viewOf(s.grey), faceBox(s.box)));
 }
 void runFixed(const Sample& s) {
-  track::Landmarks68 out;
+  Landmarks68 out;
   fixture().fixed->predict(viewOf(s.grey), s.box, out);
   benchmark::DoNotOptimize(out);
 }
 void runFixedHuge(const Sample& s) {
-  track::Landmarks68 out;
+  Landmarks68 out;
   fixture().fixedHuge->predict(viewOf(s.grey), s.box, out);
   benchmark::DoNotOptimize(out);
 }

@@ -83,7 +83,7 @@ Similarity similarityBetween(std::span<const int32_t> from, std::span<const int3
           TformQ::fromRaw(divRoundSat32(s.cross, s.fromNorm, TformQ::kFractionBits))};
 }
 
-PixelPoint unitToPixel(UnitPoint u, const PixelBox& box) {
+Landmark unitToPixel(UnitPoint u, const PixelBox& box) {
   constexpr int kDrop = kUnitFractionBits - fixed::Q15_16::kFractionBits;
   const int64_t w = std::clamp<int64_t>(int64_t(box.right) - box.left, -(1 << 28), 1 << 28);
   const int64_t h = std::clamp<int64_t>(int64_t(box.bottom) - box.top, -(1 << 28), 1 << 28);

@@ -12,28 +12,18 @@
 
 #include "fixed/q.h"
 #include "image/grey_view.h"
+#include "image/landmarks.h"
+#include "image/pixel_box.h"
 #include "track/landmark_model.h"
 
 namespace mien::track {
-
-// dlib's rectangle: inclusive integer corners. The unit box maps (0, 0) to
-// (left, top) and (1, 1) to (right, bottom), so one unit is right - left px.
-struct PixelBox {
-  int32_t left = 0, top = 0, right = -1, bottom = -1;
-  int32_t width() const { return right - left + 1; }
-  int32_t height() const { return bottom - top + 1; }
-  friend bool operator==(const PixelBox&, const PixelBox&) = default;
-};
 
 struct UnitPoint {
   UnitQ x, y;
 };
 
-// A landmark in image pixels: [-32768, 32768), LSB 1.5e-5 px.
-struct PixelPoint {
-  fixed::Q15_16 x, y;
-  friend bool operator==(const PixelPoint&, const PixelPoint&) = default;
-};
+// A landmark in image pixels is mien::Landmark (Q15_16: [-32768, 32768),
+// LSB 1.5e-5 px); a box, mien::PixelBox.
 
 // Rotation and scale [a -b; b a]: [-8, 8), LSB 3.7e-9.
 using TformQ = fixed::Q<3, 28>;
@@ -159,6 +149,6 @@ inline void addLeaf(int32_t* shapeRaw, const int16_t* leaf, int count, int shift
 
 // A unit-box point in image pixels: left + u * (right - left). UnitQ in,
 // int64 accumulator F24; Q15.16 out, saturating outside +-32768 px.
-PixelPoint unitToPixel(UnitPoint u, const PixelBox& box);
+Landmark unitToPixel(UnitPoint u, const PixelBox& box);
 
 }  // namespace mien::track

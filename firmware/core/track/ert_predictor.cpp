@@ -70,7 +70,7 @@ void ErtPredictor::chooseLeaves(int level) {
   }
 }
 
-void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<PixelPoint> out) {
+void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out) {
   const LandmarkModel& m = model_;
   const int values = 2 * m.parts;
   std::copy(mean_.begin(), mean_.end(), shape_.begin());

@@ -23,7 +23,7 @@ class ErtPredictor {
   // The landmarks of the face in `box`, in image pixels; out.size() must be
   // parts() (extra entries are left alone, missing ones are not written).
   // Pixels outside the frame read as 0, as in dlib.
-  void predict(const GreyView& frame, const PixelBox& box, std::span<PixelPoint> out);
+  void predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out);
 
   std::span<const int32_t> meanShapeRaw() const { return mean_; }
   // The last prediction in unit-box coordinates, raw UnitQ (x, y per point).

@@ -93,25 +93,25 @@ fixed::Q1_14 shapeAgreement(std::span<const int32_t> from, std::span<const int32
 
 LandmarkTracker::LandmarkTracker(LandmarkModel model, TrackerOptions options)
     : predictor_(std::move(model)), options_(options) {
-  if (predictor_.parts() != kLandmarkCount) {
+  if (predictor_.parts() != kLandmarks) {
     throw std::invalid_argument("landmark tracker needs a 68-point model");
   }
 }
 
 PixelBox LandmarkTracker::boxFromLandmarks(const Landmarks68& p) const {
   const auto& mean = predictor_.model().meanShape;
-  const Px pc = meanOf(p, 0, kLandmarkCount - 1);
+  const Px pc = meanOf(p, 0, kLandmarks - 1);
   int64_t mx = 0, my = 0;
-  for (int i = 0; i < kLandmarkCount; ++i) {
+  for (int i = 0; i < kLandmarks; ++i) {
     mx += mean[2 * i].raw();
     my += mean[2 * i + 1].raw();
   }
-  mx = divRoundSat32(mx, kLandmarkCount, 0);  // F24
-  my = divRoundSat32(my, kLandmarkCount, 0);
+  mx = divRoundSat32(mx, kLandmarks, 0);  // F24
+  my = divRoundSat32(my, kLandmarks, 0);
   // Mean offsets at F20 (<= 2^25), landmark offsets at F8 px (<= 2^24):
   // products < 2^49, sums < 2^57.
   int64_t num = 0, den = 0;
-  for (int i = 0; i < kLandmarkCount; ++i) {
+  for (int i = 0; i < kLandmarks; ++i) {
     const int64_t dmx = roundShift(mean[2 * i].raw() - mx, 4);
     const int64_t dmy = roundShift(mean[2 * i + 1].raw() - my, 4);
     const int64_t dpx = roundShift(p[i].x.raw() - pc.x, 8);

@@ -14,9 +14,6 @@
 
 namespace mien::track {
 
-inline constexpr int kLandmarkCount = 68;
-using Landmarks68 = std::array<PixelPoint, kLandmarkCount>;
-
 struct TrackerOptions {
   int minBoxWidth = 16;  // px: smaller faces are not tracked
   // Grey-level standard deviation over the box below this: a flat frame, no face.

@@ -92,10 +92,10 @@ TEST(HugePageMemory, ConvertedModelPredictsTheSameOnHugePages) {
   ASSERT_FALSE(img.empty());
   const GreyView g{img.data, img.cols, img.rows, int(img.step[0])};
   // Boxes on and off the face: the leaves chosen differ, the sums must not.
-  for (const track::PixelBox box :
-       {track::PixelBox{170, 70, 330, 230}, track::PixelBox{0, 0, 120, 120},
-        track::PixelBox{300, 300, 511, 511}}) {
-    track::Landmarks68 a, b;
+  for (const PixelBox box :
+       {PixelBox{170, 70, 330, 230}, PixelBox{0, 0, 120, 120},
+        PixelBox{300, 300, 511, 511}}) {
+    Landmarks68 a, b;
     huge.predict(g, box, a);
     plain.predict(g, box, b);
     for (size_t i = 0; i < a.size(); ++i) {

@@ -24,7 +24,7 @@
 namespace mien {
 namespace {
 
-using track::PixelBox;
+using mien::PixelBox;
 
 const std::string kDlibModel = ModelPaths{}.landmarkModel;
 const std::string kFixedModel = MIEN_DEFAULT_LANDMARK_MODEL;
@@ -167,7 +167,7 @@ struct Agreement {
   std::string at;  // where the next frame comes from, for the report
   int frames = 0;
 
-  void add(const std::array<dlib::dpoint, 68>& ref, const track::Landmarks68& fixed) {
+  void add(const std::array<dlib::dpoint, 68>& ref, const Landmarks68& fixed) {
     std::array<dlib::dpoint, 68> p;
     for (int i = 0; i < 68; ++i) p[i] = {fixed[i].x.toDouble(), fixed[i].y.toDouble()};
     add(ref, p);
@@ -305,7 +305,7 @@ TEST_F(TrackerDlib, AgreesOnTheAstronaut) {
       for (int grow = -8; grow <= 8; grow += 8) {
         const PixelBox b{base.left + dx - grow, base.top + dy - grow, base.right + dx + grow,
                          base.bottom + dy + grow};
-        track::Landmarks68 fixed;
+        Landmarks68 fixed;
         track::ErtPredictor& p = const_cast<track::ErtPredictor&>(tracker.predictor());
         p.predict(viewOf(img), b, fixed);
         a.add(dlibReference().predict(dimg, b), fixed);

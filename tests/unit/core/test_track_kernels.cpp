@@ -283,11 +283,11 @@ TEST(TrackKernels, UnitToPixelMatchesDouble) {
     const UnitPoint u{UnitQ(uniform(s, -1, 2)), UnitQ(uniform(s, -1, 2))};
     const double x = box.left + u.x.toDouble() * (box.right - box.left);
     const double y = box.top + u.y.toDouble() * (box.bottom - box.top);
-    const PixelPoint p = unitToPixel(u, box);
+    const Landmark p = unitToPixel(u, box);
     EXPECT_LE(std::fabs(p.x.toDouble() - x), 0.5 / 65536 + 1e-12);
     EXPECT_LE(std::fabs(p.y.toDouble() - y), 0.5 / 65536 + 1e-12);
   }
-  const PixelPoint sat = unitToPixel({UnitQ(100), UnitQ(-100)}, {0, 0, 1000, 1000});
+  const Landmark sat = unitToPixel({UnitQ(100), UnitQ(-100)}, {0, 0, 1000, 1000});
   EXPECT_EQ(sat.x, fixed::Q15_16::max());
   EXPECT_EQ(sat.y, fixed::Q15_16::min());
 }

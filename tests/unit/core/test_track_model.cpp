@@ -181,7 +181,7 @@ TEST(TrackModel, LeavesLiveWhereTheLoaderIsTold) {
     for (size_t i = 0; i < img.size(); ++i) img[i] = uint8_t((i * 37) ^ (i / w * 11));
     const GreyView g{img.data(), w, h, w};
     const PixelBox box{10, 8, 70, 68};
-    std::vector<PixelPoint> a(size_t(m.parts)), b(size_t(m.parts));
+    std::vector<Landmark> a(size_t(m.parts)), b(size_t(m.parts));
     onMemory.predict(g, box, a);
     plain.predict(g, box, b);
     for (size_t i = 0; i < a.size(); ++i) {

@@ -21,21 +21,21 @@ add_custom_target(mien_landmark_model ALL DEPENDS ${MIEN_LANDMARK_MODEL_FILE})
 
 # Face-state training data and evaluation (tools/states/, docs/state-model.md).
 add_executable(mien-states-features states/states_features.cpp)
-target_link_libraries(mien-states-features PRIVATE mien::device_lib mien::core ${OpenCV_LIBS})
+target_link_libraries(mien-states-features PRIVATE mien::device_lib mien::reference mien::core ${OpenCV_LIBS})
 target_include_directories(mien-states-features PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Avatars (config/avatars/*.glb): Candide-3 fitted to the astronaut photo with
 # the device's reference stages, and two procedural faces.
 add_executable(mien-make-avatars avatars/make_avatars.cpp avatars/human_avatar.cpp
   avatars/procedural_avatars.cpp)
-target_link_libraries(mien-make-avatars PRIVATE mien::device_lib mien::avatar mien::render
+target_link_libraries(mien-make-avatars PRIVATE mien::device_lib mien::reference mien::avatar mien::render
   mien::rig ${OpenCV_LIBS})
 target_include_directories(mien-make-avatars PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_executable(mien-render-avatar avatars/render_avatar.cpp)
 target_link_libraries(mien-render-avatar PRIVATE mien::render mien::core)
 
 add_executable(mien-record-landmarks landmarks_record/record_landmarks.cpp)
-target_link_libraries(mien-record-landmarks PRIVATE mien::device_lib mien::camera)
+target_link_libraries(mien-record-landmarks PRIVATE mien::device_lib mien::reference mien::camera)
 
 # The emulated camera's clips: a script rendered to a video and its ground
 # truth as JSON lines (docs/emulated-camera.md).

@@ -1,18 +1,36 @@
-# mien-device: the composition root (camera -> chain -> link + recording).
-add_library(mien_device_lib STATIC
-  reference_chain.cpp
-  huge_page_memory.cpp
+# The float reference stages (dlib's landmarks, the Ceres fits): one library,
+# linked by the tools and tests that compare with them, and by mien-device's
+# --landmarks dlib / --fit reference unless MIEN_DEVICE_REFERENCE is OFF.
+add_library(mien_reference STATIC
   reference/direct_fit.cpp
   reference/dlib_landmarks.cpp
-  reference/face_detector.cpp
-  reference/state_aware_reference.cpp
+  reference/reference_stages.cpp
+  reference/state_aware_reference.cpp)
+add_library(mien::reference ALIAS mien_reference)
+target_include_directories(mien_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_reference PUBLIC mien::core PRIVATE dlib::dlib Ceres::ceres)
+
+option(MIEN_DEVICE_REFERENCE
+  "mien-device links the float reference stages (--landmarks dlib, --fit reference)" ON)
+
+# mien-device: the composition root (config -> camera -> pipeline -> link + recording).
+add_library(mien_device_lib STATIC
+  device_pipeline.cpp
+  face_detector.cpp
+  huge_page_memory.cpp
   device_config.cpp)
 add_library(mien::device_lib ALIAS mien_device_lib)
 target_include_directories(mien_device_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(tomlplusplus REQUIRED)
 target_link_libraries(mien_device_lib PUBLIC mien::core mien::camera mien::gpio mien::link
-  PRIVATE tomlplusplus::tomlplusplus ${OpenCV_LIBS} dlib::dlib Ceres::ceres)
+  PRIVATE tomlplusplus::tomlplusplus ${OpenCV_LIBS})
 target_include_directories(mien_device_lib PRIVATE ${OpenCV_INCLUDE_DIRS})
+if(MIEN_DEVICE_REFERENCE)
+  target_link_libraries(mien_device_lib PUBLIC mien::reference)
+  target_compile_definitions(mien_device_lib PRIVATE MIEN_HAVE_REFERENCE=1)
+else()
+  target_compile_definitions(mien_device_lib PRIVATE MIEN_HAVE_REFERENCE=0)
+endif()
 target_compile_definitions(mien_device_lib PUBLIC MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # The fixed-point tracker's model, converted from dlib's file at build time by
 # tools/ (target mien_landmark_model); building the app builds it.

@@ -12,7 +12,7 @@
 
 #include "camera/frame_source.h"
 #include "gpio/status_leds.h"
-#include "reference_chain.h"
+#include "device_pipeline.h"
 
 namespace mien {
 

@@ -22,10 +22,10 @@
 
 #include "camera/frame_source.h"
 #include "device_config.h"
+#include "device_pipeline.h"
 #include "gpio/status_leds.h"
 #include "link/link_spec.h"
 #include "link/packet_link.h"
-#include "reference_chain.h"
 #include "wire/recording.h"
 
 namespace {
@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::unique_ptr<mien::ReferenceChain> chain;
+  std::unique_ptr<mien::DevicePipeline> chain;
   try {
     mien::ModelPaths paths = mien::ModelPaths::fromConfigDir(cfg.configDir);
     paths.landmarkModel = cfg.landmarkModel;
@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
     if (!cfg.stateModel.empty()) paths.stateModel = cfg.stateModel;
     mien::ChainOptions options = cfg.chain;
     options.deviceId = cfg.deviceId;
-    chain = std::make_unique<mien::ReferenceChain>(paths, options);
+    chain = std::make_unique<mien::DevicePipeline>(paths, options);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mien-device: %s\n", e.what());
     return 1;
@@ -264,7 +264,7 @@ int main(int argc, char** argv) {
   // asked for by SIGUSR1 without a configured length.
   const int calibrationFrames = int(
       std::lround((cfg.neutralCalibrationSec > 0 ? cfg.neutralCalibrationSec : 1.0) * nominalFps));
-  if (cfg.neutralCalibrationSec > 0) chain->calibrateNeutral(calibrationFrames);
+  if (cfg.neutralCalibrationSec > 0) chain->pipeline().calibrateNeutral(calibrationFrames);
   uint64_t lastCaptureUs = 0;
   auto lastFrameAt = start;
   auto paceStart = start;
@@ -289,7 +289,7 @@ int main(int argc, char** argv) {
 
   while (!gStop && (cfg.frames < 0 || long(sequence) < cfg.frames)) {
     if (gCalibrate.exchange(false)) {
-      chain->calibrateNeutral(calibrationFrames);
+      chain->pipeline().calibrateNeutral(calibrationFrames);
       if (!cfg.quiet) {
         std::fprintf(stderr, "mien-device: neutral face: the next %d frames with a face\n",
                      calibrationFrames);
@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
     }
     mien::AuFrame out = chain->process(frame);
     ++stats.processed;
-    const mien::StageTimes& t = chain->lastTimes();
+    const mien::pipeline::StageTimes& t = chain->pipeline().lastTimes();
     if (t.detectUs) stats.detectUs.add(t.detectUs);
     if (t.landmarksUs) stats.landmarksUs.add(t.landmarksUs);
     if (t.fitUs) stats.fitUs.add(t.fitUs);
@@ -382,8 +382,9 @@ int main(int argc, char** argv) {
     if (leds) leds->update(ledIn, usSince(start, lastFrameAt) / 1000);
 
     if (cfg.stats && cfg.statsEverySec > 0 && lastFrameAt >= nextStats) {
-      printStats(stats, stats.droppedBefore + source->droppedFrames(), chain->detectorRuns(),
-                 chain->templateStats(), elapsedS(), false);
+      printStats(stats, stats.droppedBefore + source->droppedFrames(),
+                 chain->pipeline().detectorRuns(), chain->pipeline().templateStats(), elapsedS(),
+                 false);
       nextStats += std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(cfg.statsEverySec));
     }
@@ -397,13 +398,14 @@ int main(int argc, char** argv) {
                  "%llu send failures; median ms: detect %.2f, landmarks %.2f, states %.2f, "
                  "fit %.2f%s\n",
                  sequence, (unsigned long long)stats.faces,
-                 (unsigned long long)chain->detectorRuns(), (unsigned long long)stats.linkErrors,
-                 stats.detectUs.quantileMs(0.5), stats.landmarksUs.quantileMs(0.5),
-                 stats.statesUs.quantileMs(0.5), stats.fitUs.quantileMs(0.5),
-                 gStop ? " (stopped by signal)" : "");
+                 (unsigned long long)chain->pipeline().detectorRuns(),
+                 (unsigned long long)stats.linkErrors, stats.detectUs.quantileMs(0.5),
+                 stats.landmarksUs.quantileMs(0.5), stats.statesUs.quantileMs(0.5),
+                 stats.fitUs.quantileMs(0.5), gStop ? " (stopped by signal)" : "");
   }
   if (cfg.stats) {
-    printStats(stats, dropped, chain->detectorRuns(), chain->templateStats(), elapsedS(), true);
+    printStats(stats, dropped, chain->pipeline().detectorRuns(), chain->pipeline().templateStats(),
+               elapsedS(), true);
   }
   return 0;
 }

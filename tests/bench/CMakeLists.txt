@@ -6,7 +6,7 @@ foreach(src IN LISTS benches)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE mien::device_lib mien::core ${OpenCV_LIBS}
+  target_link_libraries(${name} PRIVATE mien::device_lib mien::reference mien::core ${OpenCV_LIBS}
     benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE MIEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MIEN_BINARY_DIR="${PROJECT_BINARY_DIR}" MIEN_SHARED_DATA="${MIEN_SHARED_DATA}")

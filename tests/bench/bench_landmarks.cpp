@@ -25,8 +25,8 @@
 
 #include "huge_page_memory.h"
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 #include "track/landmark_tracker.h"
 
 namespace {
@@ -67,7 +67,7 @@ Fixture& fixture() {
     const ModelPaths paths;
     f.dlib = std::make_unique<reference::DlibLandmarks>(paths.landmarkModel);
     track::LandmarkTracker tracker(track::loadLandmarkModel(paths.fixedLandmarkModel));
-    reference::FaceDetector detector(paths.cascade);
+    CascadeDetector detector(paths.cascade);
     auto add = [&](const cv::Mat& grey) {
       track::TrackResult r = tracker.track(viewOf(grey));
       if (!r.found) {

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 #include "states/state_recogniser.h"
 
 namespace {
@@ -35,7 +35,7 @@ const Scene& scene() {
                          cv::IMREAD_GRAYSCALE);
     const ModelPaths paths;
     const GreyView v{sc.grey.data, sc.grey.cols, sc.grey.rows, int(sc.grey.step)};
-    reference::FaceDetector detector(paths.cascade);
+    CascadeDetector detector(paths.cascade);
     reference::DlibLandmarks dlib(paths.landmarkModel);
     reference::Landmarks lm = dlib.predict(v, *detector.detect(v));
     lm = dlib.predict(v, dlib.boxFromLandmarks(lm));

@@ -10,8 +10,8 @@
 #include "fit/candide_model.h"
 #include "reference/direct_fit.h"
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 #include "render/renderer.h"
 #include "rig/rig.h"
 
@@ -48,7 +48,7 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
   cv::cvtColor(photo, grey, cv::COLOR_BGR2GRAY);
   const GreyView view{grey.data, grey.cols, grey.rows, int(grey.step)};
 
-  reference::FaceDetector detector(paths.cascade);
+  CascadeDetector detector(paths.cascade);
   reference::DlibLandmarks landmarks(paths.landmarkModel);
   const auto box0 = detector.detect(view);
   if (!box0) throw std::runtime_error("no face found in " + photoPath);

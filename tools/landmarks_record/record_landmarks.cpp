@@ -13,8 +13,8 @@
 #include "camera/frame_source.h"
 #include "fixed/q.h"
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 
 int main(int argc, char** argv) {
   std::string camera, out;
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const mien::ModelPaths paths;
-  mien::reference::FaceDetector detector(paths.cascade);
+  mien::CascadeDetector detector(paths.cascade);
   mien::reference::DlibLandmarks predictor(paths.landmarkModel);
   std::ofstream file(out);
   std::optional<mien::reference::FaceBox> box;

@@ -47,9 +47,9 @@
 #include <vector>
 
 #include "camera/frame_source.h"
+#include "device_pipeline.h"
+#include "face_detector.h"
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
 #include "states/state_recogniser.h"
 
 namespace {
@@ -170,7 +170,7 @@ class Landmarker {
     return iod > 10 && height > 0.6f * iod && height < 2.5f * iod;
   }
 
-  reference::FaceDetector detector_;
+  CascadeDetector detector_;
   reference::DlibLandmarks dlib_;
 };
 
@@ -343,7 +343,7 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
   if (!source) throw std::runtime_error(error);
   ChainOptions options;
   options.states = StatesMode::Off;  // the landmarks do not depend on it
-  ReferenceChain device(ModelPaths::fromConfigDir(configDir), options);
+  DevicePipeline device(ModelPaths::fromConfigDir(configDir), options);
   const StateModel layout;
   std::optional<StateModel> model;
   if (!modelPath.empty()) model = loadStateModel(modelPath);
@@ -383,7 +383,7 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
     const bool face = (out.flags & frame_flags::kFacePresent) != 0;
     if (face) {
       ++faces;
-      const Landmarks68& lm = device.lastFaceLandmarks();
+      const Landmarks68& lm = device.pipeline().lastFaceLandmarks();
       const cv::Mat grey(frame.grey.height, frame.grey.width, CV_8U,
                          const_cast<uint8_t*>(frame.grey.data), size_t(frame.grey.stride));
       Record r = makeRecord(grey, lm, layout, nullptr);
@@ -400,7 +400,7 @@ int video(const std::string& clip, const std::string& outDir, const std::string&
       StateRecogniser& r = rec->all[v];
       if (face) {
         const auto t0 = std::chrono::steady_clock::now();
-        outs[v] = r.process(frame.grey, device.lastFaceLandmarks());
+        outs[v] = r.process(frame.grey, device.pipeline().lastFaceLandmarks());
         if (v + 1 == rec->all.size()) {
           usSum += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                        .count();

@@ -15,9 +15,9 @@
 #include "fit/face_fitter.h"
 #include "reference/candide_scene.h"
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
+#include "face_detector.h"
 #include "reference/state_aware_reference.h"
-#include "reference_chain.h"
+#include "device_pipeline.h"
 
 namespace mien {
 namespace {
@@ -118,7 +118,7 @@ TEST_F(FixedVsCeres, SyntheticSequenceWithNoiseAndStates) {
 // dlib landmarks on frames; the reference detector finds the face once.
 std::vector<reference::Landmarks> dlibSequence(const std::vector<cv::Mat>& frames) {
   const ModelPaths paths;
-  reference::FaceDetector detector(paths.cascade);
+  CascadeDetector detector(paths.cascade);
   reference::DlibLandmarks predictor(paths.landmarkModel);
   std::vector<reference::Landmarks> out;
   std::optional<reference::FaceBox> box;

@@ -4,8 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 
 namespace mien::reference {
 namespace {
@@ -19,7 +19,7 @@ TEST(ReferenceLandmarks, FindsTheAstronautsFace) {
   const cv::Mat img = cv::imread(std::string(MIEN_SOURCE_DIR) + "/config/samples/astronaut.png",
                                  cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(img.empty());
-  FaceDetector detector(paths.cascade);
+  CascadeDetector detector(paths.cascade);
   const auto box = detector.detect(viewOf(img));
   ASSERT_TRUE(box.has_value());
   // Her face is in the upper middle of the 512x512 photo.
@@ -44,7 +44,7 @@ TEST(ReferenceLandmarks, FindsTheAstronautsFace) {
 
 TEST(ReferenceLandmarks, NoFaceInAFlatFrame) {
   const ModelPaths paths;
-  FaceDetector detector(paths.cascade);
+  CascadeDetector detector(paths.cascade);
   const cv::Mat black(480, 640, CV_8UC1, cv::Scalar(0)), white(480, 640, CV_8UC1, cv::Scalar(255));
   EXPECT_FALSE(detector.detect(viewOf(black)).has_value());
   EXPECT_FALSE(detector.detect(viewOf(white)).has_value());
@@ -59,7 +59,7 @@ TEST(ReferenceLandmarks, MissingModelsGiveOneClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/no/such/model.dat"), std::string::npos);
   }
-  EXPECT_THROW(FaceDetector("/no/such/cascade.xml"), std::runtime_error);
+  EXPECT_THROW(CascadeDetector("/no/such/cascade.xml"), std::runtime_error);
 }
 
 }  // namespace

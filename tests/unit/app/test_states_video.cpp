@@ -21,8 +21,8 @@
 #include <string>
 
 #include "reference/dlib_landmarks.h"
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 #include "states/state_recogniser.h"
 
 namespace mien::states {
@@ -65,7 +65,7 @@ TEST(StatesVideo, TalkingHeadD10) {
     GTEST_SKIP() << "shared data absent: " << clip;
   if (!std::filesystem::exists(kModel)) GTEST_SKIP() << "no committed model at " << kModel;
   const ModelPaths paths;
-  reference::FaceDetector detector(paths.cascade);
+  CascadeDetector detector(paths.cascade);
   reference::DlibLandmarks dlib(paths.landmarkModel);
   const StateModel model = loadStateModel(kModel);
   StateRecogniser c1(model, StateOptions{StateMode::Classifiers});

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/face_detector.h"
-#include "reference_chain.h"
+#include "face_detector.h"
+#include "device_pipeline.h"
 #include "track/landmark_tracker.h"
 
 namespace mien {
@@ -291,7 +291,7 @@ TEST_F(TrackerDlib, AgreesOnTheAstronaut) {
                                  cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(img.empty());
   const auto dimg = toDlib(img);
-  reference::FaceDetector detector(ModelPaths{}.cascade);
+  CascadeDetector detector(ModelPaths{}.cascade);
   const auto found = detector.detect(viewOf(img));
   ASSERT_TRUE(found.has_value());
   track::LandmarkTracker tracker(track::loadLandmarkModel(kFixedModel));
@@ -323,7 +323,7 @@ TEST_F(TrackerDlib, AgreesOnVideoFrames) {
     if (e.path().extension() == ".mp4") clips.push_back(e.path().string());
   std::sort(clips.begin(), clips.end());
   if (clips.empty()) GTEST_SKIP() << "no .mp4 clips in " << path;
-  reference::FaceDetector detector(ModelPaths{}.cascade);
+  CascadeDetector detector(ModelPaths{}.cascade);
   track::LandmarkTracker tracker(track::loadLandmarkModel(kFixedModel));
   Agreement a, floatVsDouble, doubleVsFixed;
   int detectorRuns = 0, frames = 0;

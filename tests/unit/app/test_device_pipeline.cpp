@@ -1,10 +1,11 @@
-// The reference chain: a face gives a face packet, losing it gives "no face"
-// packets that keep the last pose and relax the AUs to neutral.
+// mien-device's pipeline, composed: a face gives a face packet, losing it
+// gives "no face" packets that keep the last pose and relax the AUs to
+// neutral.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "reference_chain.h"
+#include "device_pipeline.h"
 
 namespace mien {
 namespace {
@@ -17,10 +18,10 @@ Frame frameOf(const cv::Mat& m, uint32_t index) {
   return f;
 }
 
-TEST(ReferenceChain, FaceThenNoFace) {
+TEST(DevicePipeline, FaceThenNoFace) {
   ChainOptions options;
   options.deviceId = 7;
-  ReferenceChain chain(ModelPaths::fromConfigDir(std::string(MIEN_SOURCE_DIR) + "/config"),
+  DevicePipeline chain(ModelPaths::fromConfigDir(std::string(MIEN_SOURCE_DIR) + "/config"),
                        options);
   const cv::Mat face = cv::imread(std::string(MIEN_SOURCE_DIR) + "/config/samples/astronaut.png",
                                   cv::IMREAD_GRAYSCALE);
@@ -31,10 +32,10 @@ TEST(ReferenceChain, FaceThenNoFace) {
   EXPECT_GT(a.confidence, 0);
   EXPECT_GT(a.pose.tz.toDouble(), 100.0);
   // Second frame: tracked from the landmarks, no detector run.
-  const uint64_t runs = chain.detectorRuns();
+  const uint64_t runs = chain.pipeline().detectorRuns();
   AuFrame b = chain.process(frameOf(face, 1));
   ASSERT_TRUE(b.facePresent());
-  EXPECT_EQ(chain.detectorRuns(), runs);
+  EXPECT_EQ(chain.pipeline().detectorRuns(), runs);
 
   const cv::Mat black(face.rows, face.cols, CV_8UC1, cv::Scalar(0));
   // Put a known expression into the last frame, then lose the face.

@@ -1,17 +1,13 @@
-#include "reference/face_detector.h"
+#include "face_detector.h"
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 #include <stdexcept>
 
-namespace mien::reference {
+namespace mien {
 
-float FaceBox::diagonal() const {
-  return std::sqrt(width * width + height * height);
-}
-
-FaceDetector::FaceDetector(const std::string& cascadePath, int detectWidth)
+CascadeDetector::CascadeDetector(const std::string& cascadePath, int detectWidth)
     : cascade_(std::make_unique<cv::CascadeClassifier>()), detectWidth_(detectWidth) {
   if (!cascade_->load(cascadePath)) {
     throw std::runtime_error("cannot load face cascade " + cascadePath +
@@ -19,9 +15,10 @@ FaceDetector::FaceDetector(const std::string& cascadePath, int detectWidth)
   }
 }
 
-FaceDetector::~FaceDetector() = default;
+CascadeDetector::~CascadeDetector() = default;
 
-std::optional<FaceBox> FaceDetector::detect(const GreyView& frame, float expectedWidth) {
+std::optional<reference::FaceBox> CascadeDetector::detect(const GreyView& frame,
+                                                          float expectedWidth) {
   if (frame.empty() || frame.width < 24 || frame.height < 24) return std::nullopt;
   const cv::Mat full(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.data),
                      size_t(frame.stride));
@@ -45,8 +42,8 @@ std::optional<FaceBox> FaceDetector::detect(const GreyView& frame, float expecte
   for (const auto& f : faces) {
     if (f.area() > best->area()) best = &f;
   }
-  return FaceBox{float(best->x / scale), float(best->y / scale), float(best->width / scale),
-                 float(best->height / scale)};
+  return reference::FaceBox{float(best->x / scale), float(best->y / scale),
+                            float(best->width / scale), float(best->height / scale)};
 }
 
-}  // namespace mien::reference
+}  // namespace mien

@@ -44,7 +44,7 @@ mien_add_unit_tests(core LIBS mien::core LABELS "core;unit")
 add_subdirectory(fuzz)
 
 if(NOT MIEN_CORE_ONLY)
-  mien_add_unit_tests(drivers LIBS mien::camera mien::gpio mien::link mien::core ${OpenCV_LIBS} LABELS "drivers;unit")
+  mien_add_unit_tests(drivers LIBS mien::synth mien::camera mien::gpio mien::link mien::core ${OpenCV_LIBS} LABELS "drivers;unit")
   mien_add_unit_tests(host LIBS mien::host_lib mien::core LABELS "host;unit")
   mien_add_unit_tests(app LIBS mien::device_lib mien::reference mien::core ${OpenCV_LIBS} LABELS "app;unit")
   add_subdirectory(e2e)

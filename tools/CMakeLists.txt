@@ -40,7 +40,7 @@ target_link_libraries(mien-record-landmarks PRIVATE mien::device_lib mien::refer
 # The emulated camera's clips: a script rendered to a video and its ground
 # truth as JSON lines (docs/emulated-camera.md).
 add_executable(mien-synth-clip synth/synth_clip.cpp)
-target_link_libraries(mien-synth-clip PRIVATE mien::camera mien::render mien::core)
+target_link_libraries(mien-synth-clip PRIVATE mien::synth mien::camera mien::render mien::core)
 
 # Direct vs state-aware fitting on known faces (paper §7.2).
 add_executable(mien-fit-eval fit_eval/fit_eval.cpp)

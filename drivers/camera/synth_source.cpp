@@ -20,14 +20,6 @@
 namespace mien {
 
 // Called by openFrameSource for "synth:BODY".
-std::unique_ptr<FrameSource> openSynthSourceSpec(const std::string& body, std::string& error) {
-  if (body.empty()) {
-    error = "synth camera needs a script: synth:PATH or synth:NAME (config/scripts/NAME.toml)";
-    return nullptr;
-  }
-  return synth::SynthSource::open(body, error);
-}
-
 namespace synth {
 
 namespace {

@@ -1,7 +1,9 @@
 // mien-synth-clip: renders an emulated-camera script (synth:SCRIPT) to a video
 // file and/or numbered PNGs, and writes its ground truth as JSON lines in the
-// recording format (firmware/core/wire/recording.h), one line per frame, the
-// same frames the device sees when it opens synth:SCRIPT.
+// recording format (firmware/core/wire/recording.h), one line per frame; or,
+// with --stream, the grey frames and their truth to its standard output
+// (drivers/camera/synth_stream.h), which is how mien-device's synth: camera
+// gets them without linking the renderer.
 
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "camera/synth_source.h"
+#include "camera/synth_stream.h"
 #include "render/frame_output.h"
 #include "wire/recording.h"
 
@@ -18,14 +21,16 @@ namespace {
 
 const char* kUsage =
     "usage: mien-synth-clip --script SCRIPT [--video OUT.avi] [--png DIR] [--truth OUT.jsonl]\n"
-    "                       [--avatar PATH] [--grey] [--check]\n"
+    "                       [--avatar PATH] [--grey] [--check] [--stream]\n"
     "  --script SCRIPT  a script file or a bundled name (config/scripts/NAME.toml)\n"
     "  --video PATH     an MJPG .avi at the script's frame rate\n"
     "  --png DIR        DIR/frame_000000.png, ...\n"
     "  --truth PATH     ground truth, one JSON line per frame (seq, t_us, states, au, pose)\n"
     "  --avatar PATH    draw another .glb (default: config/avatars/human.glb)\n"
     "  --grey           write the grey frames the device sees (default: colour)\n"
-    "  --check          only parse the script and print what it is\n";
+    "  --check          only parse the script and print what it is\n"
+    "  --stream         the grey frames and their truth on standard output, for\n"
+    "                   mien-device --camera synth:SCRIPT (drivers/camera/synth_stream.h)\n";
 
 [[noreturn]] void usage(const std::string& m) {
   std::fprintf(stderr, "mien-synth-clip: %s\n(run mien-synth-clip --help for usage)\n", m.c_str());
@@ -36,7 +41,7 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   std::string script, video, png, truth, avatar;
-  bool grey = false, check = false;
+  bool grey = false, check = false, stream = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -60,6 +65,8 @@ int main(int argc, char** argv) {
       grey = true;
     } else if (a == "--check") {
       check = true;
+    } else if (a == "--stream") {
+      stream = true;
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -78,7 +85,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (video.empty() && png.empty() && truth.empty()) usage("give --video, --png or --truth");
+  if (video.empty() && png.empty() && truth.empty() && !stream) {
+    usage("give --video, --png, --truth or --stream");
+  }
 
   std::string error;
   auto source = mien::synth::SynthSource::open(script, error, avatar);
@@ -106,6 +115,12 @@ int main(int argc, char** argv) {
     }
   }
   const int w = source->script().width, h = source->script().height;
+  if (stream) {
+    const mien::synth::StreamHeader header{uint32_t(w), uint32_t(h),
+                                           uint32_t(source->script().frameCount), source->fps(),
+                                           source->describe()};
+    if (!mien::synth::writeStreamHeader(stdout, header)) return 1;  // the reader has gone
+  }
   std::vector<uint8_t> greyRgb(grey ? std::size_t(w) * std::size_t(h) * 3 : 0);
   std::string line;
   mien::Frame frame;
@@ -127,6 +142,14 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
+    if (stream) {
+      const std::span<const uint8_t> g(frame.grey.data, std::size_t(w) * std::size_t(h));
+      if (frame.grey.stride != w ||
+          !mien::synth::writeStreamFrame(stdout, frame.index, frame.captureTimeUs,
+                                         *source->groundTruth(), g)) {
+        return 1;  // the reader has gone (mien-device stopped early)
+      }
+    }
     if (truthFile) {
       line.clear();
       mien::wire::appendJsonLine(*source->groundTruth(), line);
@@ -139,6 +162,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mien-synth-clip: cannot write %s\n", truth.c_str());
     return 1;
   }
+  if (stream) return 0;  // stderr is the device's: nothing to say when all went well
   std::fprintf(stderr, "mien-synth-clip: %s: %lld frames%s%s%s%s%s%s\n", source->describe().c_str(),
                n, video.empty() ? "" : " -> ", video.c_str(), png.empty() ? "" : " -> ",
                png.c_str(), truth.empty() ? "" : ", truth -> ", truth.c_str());

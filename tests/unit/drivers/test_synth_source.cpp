@@ -1,9 +1,12 @@
-// The emulated camera (synth:SCRIPT): opened through the dispatcher, its
-// frames are reproducible, stamped like a file's, carry their ground truth,
-// and the noise, blur, background and expression do what the script says.
+// The emulated camera (synth:SCRIPT): opened through the dispatcher it is the
+// renderer's frames and truth read from mien-synth-clip --stream (so that
+// mien-device links no GL); its frames are reproducible, stamped like a
+// file's, carry their ground truth, and the noise, blur, background and
+// expression do what the script says.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -50,20 +53,29 @@ TEST_F(SynthSourceTest, OpensABundledScriptByNameWithGroundTruthPerFrame) {
   ASSERT_NE(truth, nullptr);
   EXPECT_EQ(truth->groundTruth(), nullptr);
   EXPECT_DOUBLE_EQ(s->fps(), 30.0);
-  Frame f;
+  // The device's synth: camera is the renderer's, frame by frame and byte by byte.
+  auto direct = synth::SynthSource::open("smile", error);
+  ASSERT_TRUE(direct) << error;
+  EXPECT_EQ(s->describe(), direct->describe());
+  Frame f, g;
   int n = 0;
   while (s->next(f) == FrameStatus::Ok) {
+    ASSERT_EQ(direct->next(g), FrameStatus::Ok);
     ASSERT_NE(truth->groundTruth(), nullptr);
+    EXPECT_EQ(*truth->groundTruth(), *direct->groundTruth());
     EXPECT_EQ(truth->groundTruth()->sequence, f.index);
     EXPECT_EQ(truth->groundTruth()->captureTimeUs, f.captureTimeUs);
     EXPECT_EQ(f.captureTimeUs, uint64_t(double(n) * 1e6 / 30 + 0.5));
-    EXPECT_EQ(f.grey.width, 640);
-    EXPECT_EQ(f.grey.height, 480);
+    EXPECT_EQ(f.index, g.index);
+    EXPECT_EQ(f.captureTimeUs, g.captureTimeUs);
+    ASSERT_EQ(f.grey.width, 640);
+    ASSERT_EQ(f.grey.height, 480);
+    for (int y = 0; y < 480; ++y)
+      ASSERT_EQ(std::memcmp(f.grey.row(y), g.grey.row(y), 640), 0) << "frame " << n << " row " << y;
     ++n;
   }
-  const auto* script = dynamic_cast<synth::SynthSource*>(s.get());
-  ASSERT_NE(script, nullptr);
-  EXPECT_EQ(n, script->script().frameCount);
+  EXPECT_EQ(n, direct->script().frameCount);
+  EXPECT_EQ(direct->next(g), FrameStatus::End);
   EXPECT_EQ(s->next(f), FrameStatus::End);
 }
 

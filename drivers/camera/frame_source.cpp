@@ -2,6 +2,7 @@
 
 #include "camera/frame_source.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "camera/libcamera_source.h"
@@ -46,7 +47,8 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const Capt
     return v4l2::openV4l2Source(v4l2Path(body), opt, v4l2::systemIo(), error);
   }
   if (kind == "libcamera") {
-    return cam::openLibcameraSource(body.empty() ? "0" : body, options, 2000, error);
+    return cam::openLibcameraSource(body.empty() ? "0" : body, options,
+                                    std::max(options.frameTimeoutMs, 1), error);
   }
   error = "unknown camera '" + spec +
           "' (known: file:PATH, v4l2:/dev/videoN or /dev/videoN, libcamera:N or libcamera:ID, "

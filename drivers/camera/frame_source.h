@@ -62,7 +62,8 @@ struct CaptureOptions {
   int width = 0;
   int height = 0;
   double fps = 0;
-  std::string pixelFormat;  // v4l2: GREY, YUYV, NV12, YU12, MJPG; empty: best available
+  std::string pixelFormat;    // v4l2: GREY, YUYV, NV12, YU12, MJPG; empty: best available
+  int frameTimeoutMs = 2000;  // a camera that gives no frame for this long is lost
 };
 
 // Opens a source from a spec:

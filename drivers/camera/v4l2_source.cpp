@@ -526,7 +526,7 @@ class V4l2Source : public FrameSource {
 
 std::unique_ptr<FrameSource> openV4l2Source(const std::string& path, const OpenOptions& options,
                                             DeviceIo& io, std::string& error) {
-  auto s = std::make_unique<V4l2Source>(io, path, std::max(options.frameTimeoutMs, 1));
+  auto s = std::make_unique<V4l2Source>(io, path, std::max(options.capture.frameTimeoutMs, 1));
   std::string why;
   if (!s->start(options, why)) {
     error = "no camera at " + path + ": " + why;

@@ -90,9 +90,9 @@ bool extractGrey(const Layout& layout, const uint8_t* data, size_t bytesUsed, ui
                  JpegDecoder* jpeg, GreyView& out, std::string& error);
 
 struct OpenOptions {
-  CaptureOptions capture;
-  int bufferCount = 4;        // asked of the driver; it may give more or fewer (>= 2)
-  int frameTimeoutMs = 2000;  // no frame for this long: the camera is reported lost
+  CaptureOptions
+      capture;          // with capture.frameTimeoutMs: no frame for this long, the camera is lost
+  int bufferCount = 4;  // asked of the driver; it may give more or fewer (>= 2)
 };
 
 // Opens and starts streaming; nullptr + "no camera at PATH: why" on failure.

@@ -18,7 +18,8 @@ add_library(mien_device_lib STATIC
   device_pipeline.cpp
   face_detector.cpp
   huge_page_memory.cpp
-  device_config.cpp)
+  device_config.cpp
+  device_stats.cpp)
 add_library(mien::device_lib ALIAS mien_device_lib)
 target_include_directories(mien_device_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(tomlplusplus REQUIRED)

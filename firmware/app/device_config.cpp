@@ -259,7 +259,7 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     Table t = top.sub("resilience");
     t.integer("reopen_min_ms", c.reopenMinMs, 10, 600000);
     t.integer("reopen_max_ms", c.reopenMaxMs, 10, 600000);
-    t.integer("frame_timeout_ms", c.frameTimeoutMs, 50, 600000);
+    t.integer("frame_timeout_ms", c.capture.frameTimeoutMs, 50, 600000);
     if (c.reopenMaxMs < c.reopenMinMs) {
       t.fail("reopen_max_ms", "must be >= reopen_min_ms (" + std::to_string(c.reopenMinMs) + ")");
     }

@@ -26,7 +26,7 @@ enum class LedMode : uint8_t { Off, Gpio, Console };
 struct DeviceConfig {
   // [camera]
   std::string camera;  // a frame source spec (camera.source)
-  CaptureOptions capture;
+  CaptureOptions capture;  // with [resilience] frame_timeout_ms as capture.frameTimeoutMs
   // [link]
   std::string send;  // link.send
   uint16_t deviceId = 0;
@@ -50,7 +50,6 @@ struct DeviceConfig {
   // [resilience]
   int reopenMinMs = 250;  // first retry after the camera is lost; doubles up to max
   int reopenMaxMs = 5000;
-  int frameTimeoutMs = 2000;  // no frame for this long: the camera is lost
   // [stats]
   bool stats = false;
   double statsEverySec = 0;  // 0: only at exit

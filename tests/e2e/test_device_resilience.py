@@ -139,8 +139,10 @@ def main():
     first_gap = faces.index(False) if False in faces else -1
     if first_gap < 10 or not any(faces[first_gap:]) or faces.count(False) < 10:
         errors.append(f"face pattern: {''.join('F' if f else '.' for f in faces)}")
+    # The wire's capture times are monotonic, across the outage and the
+    # reopened folder (which starts again at its first frame) too.
     times = [r["t_us"] for r in recs]
-    if any(b < a for a, b in zip(times, times[1:])) and "camera back" not in text:
+    if any(b < a for a, b in zip(times, times[1:])):
         errors.append("capture times went backwards")
 
     for e in errors:

@@ -53,6 +53,15 @@ TEST(DeviceConfig, ShippedFileLoads) {
   EXPECT_EQ(c.stateModel, d.stateModel);
 }
 
+TEST(DeviceConfig, FrameTimeoutReachesTheCamera) {
+  DeviceConfig c;
+  EXPECT_EQ(c.capture.frameTimeoutMs, 2000);
+  loadDeviceConfigText("[resilience]\nframe_timeout_ms = 500\n", "t.toml", c);
+  // The capture options are what openFrameSource hands the V4L2 and libcamera
+  // sources (V4l2Source.NoFrameInTimeIsReportedAsLost checks that they keep it).
+  EXPECT_EQ(c.capture.frameTimeoutMs, 500);
+}
+
 TEST(DeviceConfig, PersonalStatesAndTheNeutralCalibration) {
   DeviceConfig c;
   loadDeviceConfigText(

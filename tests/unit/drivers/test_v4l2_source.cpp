@@ -200,7 +200,7 @@ OpenOptions options(int w, int h, const std::string& format = "") {
   o.capture.width = w;
   o.capture.height = h;
   o.capture.pixelFormat = format;
-  o.frameTimeoutMs = 300;
+  o.capture.frameTimeoutMs = 300;
   return o;
 }
 

@@ -58,6 +58,15 @@ def main():
     host = subprocess.Popen([args.host, "--listen", f"serial:{host_tty}@115200", "--record", host_rec,
                              "--frames", str(FRAMES), "--timeout", "120"],
                             stderr=subprocess.PIPE, text=True)
+    # The host drops what reached the port before it opened it (tcflush), so
+    # the device starts only once the host says it is listening.
+    first = host.stderr.readline()
+    if "listening on" not in first:
+        print(first + host.stderr.read(), file=sys.stderr)
+        host.kill()
+        print("FAIL: mien-host did not start listening", file=sys.stderr)
+        return 1
+    print(first.strip())
     dev = subprocess.run([args.device, "--camera", f"file:{args.image}?repeat={FRAMES}",
                           "--send", f"serial:{dev_tty}@115200", "--record", dev_rec],
                          capture_output=True, text=True, timeout=240)

@@ -72,11 +72,14 @@ def main():
         host = subprocess.Popen([args.host, "--listen", f"udp:127.0.0.1:{port}", "--record", host_rec,
                                  "--frames", str(FRAMES), "--timeout", "120"],
                                 stderr=subprocess.PIPE, text=True)
-        try:
-            host.wait(timeout=0.5)  # exits at once only if the port was taken
-        except subprocess.TimeoutExpired:
+        # The host says it is listening once the socket is bound; if the port
+        # was taken meanwhile it says why and exits, and another is tried.
+        first = host.stderr.readline()
+        if "listening on" in first:
+            print(first.strip())
             break
-        print("host exited early:", host.stderr.read().strip(), file=sys.stderr)
+        host.wait()
+        print("host exited early:", (first + host.stderr.read()).strip(), file=sys.stderr)
     else:
         print("FAIL: could not start mien-host", file=sys.stderr)
         return 1

@@ -43,6 +43,14 @@ target_include_directories(mien_synth PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(mien_synth PRIVATE
   MIEN_DEFAULT_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/config/scripts")
 
+# mien::config — the strict TOML reading mien-device and mien-host share
+# (config/toml_table.h: unknown keys refused, one-line ConfigError).
+find_package(tomlplusplus REQUIRED)
+add_library(mien_config STATIC config/args.cpp config/toml_table.cpp)
+add_library(mien::config ALIAS mien_config)
+target_include_directories(mien_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_config PUBLIC tomlplusplus::tomlplusplus)
+
 # mien::gpio — status LEDs (libgpiod 1.6 lines, console, fake).
 file(GLOB gpio_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpio/*.cpp)
 add_library(mien_gpio STATIC ${gpio_sources})

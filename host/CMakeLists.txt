@@ -1,8 +1,10 @@
-# mien-host: receiver, recorder, rig, renderer, forwarders and replay.
-add_library(mien_host_lib STATIC record/recorder.cpp receive/stream_report.cpp)
+# mien-host: its settings (host_config), the run (host_run: receiver or
+# replay -> recorder, forwarders, avatar), the recorder and the stream reports.
+add_library(mien_host_lib STATIC host_config.cpp host_run.cpp record/recorder.cpp
+  receive/stream_report.cpp)
 add_library(mien::host_lib ALIAS mien_host_lib)
 target_include_directories(mien_host_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_host_lib PUBLIC mien::core mien::link)
+target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config)
 
 # mien::rig — AUs to the 16 blendshape weights and the 52 ARKit names (std only).
 add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp)
@@ -27,7 +29,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(glfw3 REQUIRED)
 add_library(mien_render STATIC render/renderer.cpp render/osmesa_context.cpp
-  render/glfw_context.cpp render/frame_output.cpp render/puppet.cpp)
+  render/glfw_context.cpp render/frame_output.cpp render/puppet.cpp render/avatar_output.cpp)
 add_library(mien::render ALIAS mien_render)
 target_include_directories(mien_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_render PUBLIC mien::avatar mien::rig PRIVATE PkgConfig::OSMESA glfw ${OpenCV_LIBS})
@@ -47,7 +49,7 @@ target_link_libraries(mien_forward PUBLIC mien::rig mien::link mien::core
 target_compile_definitions(mien_forward PUBLIC MIEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(mien-host host_main.cpp)
-target_link_libraries(mien-host PRIVATE mien::host_lib mien::rig mien::render mien::forward)
+target_link_libraries(mien-host PRIVATE mien::host_lib)
 
 # Host tests (tests/unit/host) link mien::host_lib only: give them the rig,
 # avatars and renderer through it.

@@ -22,9 +22,8 @@ add_library(mien_device_lib STATIC
   device_stats.cpp)
 add_library(mien::device_lib ALIAS mien_device_lib)
 target_include_directories(mien_device_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-find_package(tomlplusplus REQUIRED)
 target_link_libraries(mien_device_lib PUBLIC mien::core mien::camera mien::gpio mien::link
-  PRIVATE tomlplusplus::tomlplusplus ${OpenCV_LIBS})
+  mien::config PRIVATE ${OpenCV_LIBS})
 target_include_directories(mien_device_lib PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(MIEN_DEVICE_REFERENCE)
   target_link_libraries(mien_device_lib PUBLIC mien::reference)

@@ -2,14 +2,13 @@
 
 #include "device_config.h"
 
-#include <toml++/toml.h>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
+#include "config/args.h"
+#include "config/toml_table.h"
 #include "link/link_spec.h"
 
 namespace mien {
@@ -80,94 +79,7 @@ states::StatePrior statesPriorFromName(const std::string& v, const std::string& 
   throw ConfigError(where + ": must be filtered or observed, not '" + v + "'");
 }
 
-// Walks one table, checking every key it reads and refusing the others.
-class Table {
- public:
-  Table(const toml::table* t, std::string path, const std::string& origin)
-      : t_(t), path_(std::move(path)), origin_(origin) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ConfigError(origin_ + ": " + full(key) + ": " + what);
-  }
-  std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  bool has(const std::string& key) const { return t_ && t_->contains(key); }
-
-  void str(const std::string& key, std::string& out) {
-    if (const toml::node* n = get(key)) {
-      if (!n->is_string()) fail(key, "must be a string");
-      out = n->as_string()->get();
-    }
-  }
-  void boolean(const std::string& key, bool& out) {
-    if (const toml::node* n = get(key)) {
-      if (!n->is_boolean()) fail(key, "must be true or false");
-      out = n->as_boolean()->get();
-    }
-  }
-  template <typename T>
-  void integer(const std::string& key, T& out, int64_t lo, int64_t hi) {
-    if (const toml::node* n = get(key)) {
-      if (!n->is_integer()) fail(key, "must be a whole number");
-      const int64_t v = n->as_integer()->get();
-      if (v < lo || v > hi) range(key, double(lo), double(hi), double(v));
-      out = T(v);
-    }
-  }
-  void number(const std::string& key, double& out, double lo, double hi) {
-    if (const toml::node* n = get(key)) {
-      double v;
-      if (n->is_integer()) {
-        v = double(n->as_integer()->get());
-      } else if (n->is_floating_point()) {
-        v = n->as_floating_point()->get();
-      } else {
-        fail(key, "must be a number");
-      }
-      if (!std::isfinite(v) || v < lo || v > hi) range(key, lo, hi, v);
-      out = v;
-    }
-  }
-  Table sub(const std::string& key) {
-    const toml::node* n = get(key);
-    if (n && !n->is_table()) fail(key, "must be a table ([" + full(key) + "])");
-    return Table(n ? n->as_table() : nullptr, full(key), origin_);
-  }
-  const toml::array* array(const std::string& key) {
-    const toml::node* n = get(key);
-    if (n && !n->is_array()) fail(key, "must be an array of tables ([[" + full(key) + "]])");
-    return n ? n->as_array() : nullptr;
-  }
-  // Every key the table has must have been read.
-  void done() const {
-    if (!t_) return;
-    for (const auto& [k, v] : *t_) {
-      const std::string key(k.str());
-      if (!read_.count(key)) fail(key, "unknown key" + known());
-    }
-  }
-
- private:
-  const toml::node* get(const std::string& key) {
-    read_.insert(key);
-    return t_ ? t_->get(key) : nullptr;
-  }
-  std::string known() const {
-    std::string s;
-    for (const auto& k : read_) s += std::string(s.empty() ? " (known here: " : ", ") + k;
-    return s.empty() ? "" : s + ")";
-  }
-  [[noreturn]] void range(const std::string& key, double lo, double hi, double v) const {
-    std::ostringstream m;
-    m << "must be in [" << lo << ", " << hi << "], not " << v;
-    fail(key, m.str());
-  }
-
-  const toml::table* t_;
-  std::string path_;
-  const std::string& origin_;
-  std::set<std::string> read_;
-};
+using config::Table;
 
 void checkSize(int w, int h, const std::string& where) {
   if ((w > 0) != (h > 0)) throw ConfigError(where + ": width and height go together");
@@ -330,149 +242,102 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
   top.done();
 }
 
-[[noreturn]] void usage(const std::string& msg) {
-  throw ConfigError(msg + "\n(run mien-device --help for usage)");
-}
-
-long parseLong(const std::string& flag, const std::string& s, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end || errno || v < lo || v > hi) {
-    usage(flag + " needs a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-          "], not '" + s + "'");
-  }
-  return v;
-}
-
-double parseDouble(const std::string& flag, const std::string& s, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end || !std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream m;
-    m << flag << " needs a number in [" << lo << ", " << hi << "], not '" << s << "'";
-    usage(m.str());
-  }
-  return v;
-}
-
 }  // namespace
 
 void loadDeviceConfigText(const std::string& text, const std::string& origin,
                           DeviceConfig& config) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ConfigError(origin + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-                      ": " + std::string(e.description()));
-  }
+  const toml::table root = config::parseToml(text, origin);
   apply(root, origin, config);
 }
 
 void loadDeviceConfigFile(const std::string& path, DeviceConfig& config) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("cannot read config " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  loadDeviceConfigText(ss.str(), path, config);
+  loadDeviceConfigText(config::readConfigFile(path), path, config);
 }
 
 DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
   DeviceConfig c;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--config") c.configFile = argv[i + 1];
-  }
+  c.configFile = config::Args::find(argc, argv, "--config");
   if (!c.configFile.empty()) loadDeviceConfigFile(c.configFile, c);
 
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  config::Args args(argc, argv, "mien-device");
+  auto named = [&](auto fromName) {
+    try {
+      return fromName(args.value(), args.flag());
+    } catch (const ConfigError& e) {
+      args.fail(e.what());
+    }
+  };
+  while (args.next()) {
+    if (args.is("--help") || args.is("-h")) {
       c.help = true;
       return c;
-    } else if (a == "--config") {
-      ++i;  // read above
-    } else if (a == "--camera") {
-      c.camera = value();
-    } else if (a == "--size") {
-      const std::string v = value();
-      const size_t x = v.find('x');
-      if (x == std::string::npos) usage("--size needs WxH, e.g. 640x480");
-      c.capture.width = int(parseLong("--size", v.substr(0, x), 16, 8192));
-      c.capture.height = int(parseLong("--size", v.substr(x + 1), 16, 8192));
-    } else if (a == "--fps") {
-      c.capture.fps = parseDouble("--fps", value(), 0.1, 1000);
-    } else if (a == "--pixel-format") {
-      c.capture.pixelFormat = value();
-    } else if (a == "--list-cameras") {
+    } else if (args.is("--config")) {
+      args.value();  // read above
+    } else if (args.is("--camera")) {
+      c.camera = args.value();
+    } else if (args.is("--size")) {
+      std::tie(c.capture.width, c.capture.height) = args.size(16, 8192);
+    } else if (args.is("--fps")) {
+      c.capture.fps = args.number(0.1, 1000);
+    } else if (args.is("--pixel-format")) {
+      c.capture.pixelFormat = args.value();
+    } else if (args.is("--list-cameras")) {
       c.listCameras = true;
-    } else if (a == "--send") {
-      c.send = value();
-    } else if (a == "--record") {
-      c.record = value();
-    } else if (a == "--frames") {
-      c.frames = parseLong("--frames", value(), 1, 1L << 40);
-    } else if (a == "--device-id") {
-      c.deviceId = uint16_t(parseLong("--device-id", value(), 0, 65535));
-    } else if (a == "--focal") {
-      c.chain.camera.focal = parseDouble("--focal", value(), 1.000001, 1e6);
-    } else if (a == "--realtime") {
+    } else if (args.is("--send")) {
+      c.send = args.value();
+    } else if (args.is("--record")) {
+      c.record = args.value();
+    } else if (args.is("--frames")) {
+      c.frames = args.whole(1, 1LL << 40);
+    } else if (args.is("--device-id")) {
+      c.deviceId = uint16_t(args.whole(0, 65535));
+    } else if (args.is("--focal")) {
+      c.chain.camera.focal = args.number(1.000001, 1e6);
+    } else if (args.is("--realtime")) {
       c.realtime = true;
-    } else if (a == "--config-dir") {
-      c.configDir = value();
-    } else if (a == "--landmark-model") {
-      c.landmarkModel = value();
-    } else if (a == "--fixed-landmark-model") {
-      c.fixedLandmarkModel = value();
-    } else if (a == "--landmarks") {
-      c.chain.landmarks = landmarkBackendFromName(value(), "--landmarks");
-    } else if (a == "--fit") {
-      c.chain.fit = fitBackendFromName(value(), "--fit");
-    } else if (a == "--states") {
-      c.chain.states = statesModeFromName(value(), "--states");
-    } else if (a == "--prior") {
-      c.chain.statesPrior = statesPriorFromName(value(), "--prior");
-    } else if (a == "--neutral-calibration") {
-      c.neutralCalibrationSec = parseDouble("--neutral-calibration", value(), 0, 60);
-    } else if (a == "--cascade") {
-      c.cascade = value();
-    } else if (a == "--state-model") {
-      c.stateModel = value();
-    } else if (a == "--leds") {
-      const std::string v = value();
-      try {
-        c.ledMode = ledModeFromName(v, "--leds");
-      } catch (const ConfigError& e) {
-        usage(e.what());
-      }
-    } else if (a == "--stats") {
+    } else if (args.is("--config-dir")) {
+      c.configDir = args.value();
+    } else if (args.is("--landmark-model")) {
+      c.landmarkModel = args.value();
+    } else if (args.is("--fixed-landmark-model")) {
+      c.fixedLandmarkModel = args.value();
+    } else if (args.is("--landmarks")) {
+      c.chain.landmarks = named(landmarkBackendFromName);
+    } else if (args.is("--fit")) {
+      c.chain.fit = named(fitBackendFromName);
+    } else if (args.is("--states")) {
+      c.chain.states = named(statesModeFromName);
+    } else if (args.is("--prior")) {
+      c.chain.statesPrior = named(statesPriorFromName);
+    } else if (args.is("--neutral-calibration")) {
+      c.neutralCalibrationSec = args.number(0, 60);
+    } else if (args.is("--cascade")) {
+      c.cascade = args.value();
+    } else if (args.is("--state-model")) {
+      c.stateModel = args.value();
+    } else if (args.is("--leds")) {
+      c.ledMode = named(ledModeFromName);
+    } else if (args.is("--stats")) {
       c.stats = true;
       // An optional interval: a number right after it.
-      if (i + 1 < argc && argv[i + 1][0] >= '0' && argv[i + 1][0] <= '9') {
-        c.statsEverySec = parseDouble("--stats", argv[++i], 0, 86400);
-      }
-    } else if (a == "--quiet") {
+      if (args.nextIsNumber()) c.statsEverySec = args.number(0, 86400);
+    } else if (args.is("--quiet")) {
       c.quiet = true;
     } else {
-      usage("unknown argument '" + a + "'");
+      args.fail("unknown argument '" + args.flag() + "'");
     }
   }
   if (c.listCameras) return c;
-  if (c.camera.empty()) usage("--camera is required (or camera.source in the config)");
+  if (c.camera.empty()) args.fail("--camera is required (or camera.source in the config)");
   if (c.send.empty() && c.record.empty()) {
-    usage("nothing to do: give --send and/or --record");
+    args.fail("nothing to do: give --send and/or --record");
   }
   if (!c.send.empty()) {
     std::string error;
-    if (!link::parseLinkSpec(c.send, link::LinkRole::Sender, error)) usage(error);
+    if (!link::parseLinkSpec(c.send, link::LinkRole::Sender, error)) args.fail(error);
   }
   if (c.ledMode == LedMode::Gpio && c.leds.empty()) {
-    usage("--leds gpio needs a [[leds.led]] map in the config");
+    args.fail("--leds gpio needs a [[leds.led]] map in the config");
   }
   return c;
 }

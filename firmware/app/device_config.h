@@ -11,21 +11,17 @@
 #include <vector>
 
 #include "camera/frame_source.h"
-#include "gpio/status_leds.h"
+#include "config/config_error.h"
 #include "device_pipeline.h"
+#include "gpio/status_leds.h"
 
 namespace mien {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class LedMode : uint8_t { Off, Gpio, Console };
 
 struct DeviceConfig {
   // [camera]
-  std::string camera;  // a frame source spec (camera.source)
+  std::string camera;      // a frame source spec (camera.source)
   CaptureOptions capture;  // with [resilience] frame_timeout_ms as capture.frameTimeoutMs
   // [link]
   std::string send;  // link.send

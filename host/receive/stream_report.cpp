@@ -2,6 +2,9 @@
 
 #include "wire/packet.h"
 
+#include <algorithm>
+#include <cstdio>
+
 namespace mien::host {
 
 std::string summarize(const link::PacketReceiver& receiver) {
@@ -28,6 +31,42 @@ std::string summarize(const link::PacketReceiver& receiver) {
          std::to_string(f->garbageBytes) + " noise bytes";
   }
   return s;
+}
+
+std::string rateReport(const std::map<uint16_t, StreamTiming>& timing,
+                       const link::PacketReceiver* receiver) {
+  std::string s;
+  for (const auto& [id, t] : timing) {
+    const double span = std::chrono::duration<double>(t.last - t.first).count();
+    char buf[160];
+    const double rate = span > 0 && t.frames > 1 ? double(t.frames - 1) / span : 0.0;
+    std::snprintf(buf, sizeof buf, "%sdevice %u: %llu frames, %.1f fps", s.empty() ? "" : "; ",
+                  unsigned(id), (unsigned long long)t.frames, rate);
+    s += buf;
+    if (receiver) {
+      if (const auto* st = receiver->stream(id)) {
+        std::snprintf(buf, sizeof buf, ", %llu lost, %llu late, %llu duplicates",
+                      (unsigned long long)st->missing(), (unsigned long long)st->counters().late,
+                      (unsigned long long)st->counters().duplicates);
+        s += buf;
+      }
+    }
+  }
+  return s.empty() ? "no frames" : s;
+}
+
+// Median and 99th percentile of the latencies, in microseconds.
+std::string latencyReport(std::vector<double>& us) {
+  if (us.empty()) return "no frames forwarded";
+  std::sort(us.begin(), us.end());
+  auto at = [&](double q) {
+    return us[std::min(us.size() - 1, std::size_t(q * double(us.size())))];
+  };
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "forwarding latency over %zu frames: median %.1f us, p99 %.1f us, max %.1f us",
+                us.size(), at(0.5), at(0.99), us.back());
+  return buf;
 }
 
 }  // namespace mien::host

@@ -38,6 +38,10 @@ def main():
     expect([args.host, "--bogus"], "unknown argument '--bogus'")
     expect([args.host], "--listen is required")
     expect([args.host, "--listen", "tcp:9"], "tcp:9")
+    typo = os.path.join(args.work, "host-typo.toml")
+    with open(typo, "w") as f:
+        f.write('[input]\nlisten = "udp:0"\n[render]\nmdoe = "window"\n')
+    expect([args.host, "--config", typo], "render.mdoe: unknown key")
     expect([args.host, "--listen", "serial:/dev/no-such-tty"], "/dev/no-such-tty")
     expect([args.host, "--listen", "udp:0", "--record", "/no/such/dir/x.jsonl"], "/no/such/dir")
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:

@@ -31,6 +31,16 @@ endif()
 set(MIEN_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared training/dev data")
 
 add_subdirectory(firmware/core)
+# Recordings read back (host/replay, on nlohmann-json): required for the host,
+# built in core-only builds too when the package is there.
+if(MIEN_CORE_ONLY)
+  find_package(nlohmann_json 3 QUIET)
+else()
+  find_package(nlohmann_json 3 REQUIRED)
+endif()
+if(nlohmann_json_FOUND)
+  add_subdirectory(host/replay)
+endif()
 if(NOT MIEN_CORE_ONLY)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect)
   find_package(dlib REQUIRED)

@@ -36,11 +36,11 @@ target_link_libraries(mien_render PUBLIC mien::avatar mien::rig PRIVATE PkgConfi
 target_include_directories(mien_render PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # mien::forward — VMC (OSC via liblo), OpenSeeFace packets and CSV out of
-# the host, plus recordings read back for replay.
+# the host. (Recordings read back: mien::replay, host/replay/CMakeLists.txt.)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 add_library(mien_forward STATIC forward/vmc_forwarder.cpp forward/head_rotation.cpp
   forward/osf_packet.cpp forward/osf_forwarder.cpp forward/csv_writer.cpp
-  forward/forward_spec.cpp replay/replay_source.cpp)
+  forward/forward_spec.cpp)
 add_library(mien::forward ALIAS mien_forward)
 target_include_directories(mien_forward PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(mien_forward PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -53,4 +53,4 @@ target_link_libraries(mien-host PRIVATE mien::host_lib)
 
 # Host tests (tests/unit/host) link mien::host_lib only: give them the rig,
 # avatars and renderer through it.
-target_link_libraries(mien_host_lib PUBLIC mien::rig mien::render mien::forward)
+target_link_libraries(mien_host_lib PUBLIC mien::rig mien::render mien::forward mien::replay)

@@ -4,7 +4,7 @@
 #include <map>
 #include <sstream>
 
-#include "wire/recording_parse.h"
+#include "replay/recording_reader.h"
 
 namespace mien::replay {
 
@@ -37,11 +37,10 @@ std::unique_ptr<ReplaySource> ReplaySource::fromText(const std::string& text,
     pos = nl == std::string::npos ? text.size() : nl + 1;
     ++lineNo;
     AuFrame f;
-    const wire::RecordingError r = wire::parseJsonLine(line, f);
-    if (r.status == wire::RecordingStatus::Blank) continue;
-    if (r.status != wire::RecordingStatus::Ok) {
-      error = name + ":" + std::to_string(lineNo) + ": " + std::string(wire::toString(r.status)) +
-              " at column " + std::to_string(r.column + 1);
+    const RecordingError r = parseRecordingLine(line, f);
+    if (r.status == RecordingStatus::Blank) continue;
+    if (r.status != RecordingStatus::Ok) {
+      error = name + ":" + std::to_string(lineNo) + ": " + r.describe();
       return nullptr;
     }
     auto it = bases.find(f.deviceId);

@@ -19,7 +19,7 @@ namespace mien::replay {
 
 class ReplaySource {
  public:
-  // nullptr with one line in `error` ("FILE:LINE: missing key at column 3").
+  // nullptr with one line in `error` ("FILE:LINE: missing key: pose.tz").
   static std::unique_ptr<ReplaySource> open(const std::string& path, std::string& error);
   static std::unique_ptr<ReplaySource> fromText(const std::string& text, const std::string& name,
                                                 std::string& error);

@@ -7,6 +7,7 @@ set(MIEN_FUZZ_SECONDS 20 CACHE STRING "Seconds of fuzzing per target in the fuzz
 # Fuzzers of parsers outside the core name their library here; builds
 # without it (MIEN_CORE_ONLY: the fuzz preset) skip them.
 set(fuzz_libs_script mien::synth)
+set(fuzz_libs_recording mien::replay)
 foreach(src IN LISTS fuzzers)
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^fuzz_" "" short ${name})

@@ -22,7 +22,7 @@ packages=(
   libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev
   libgtest-dev libgmock-dev
   # configure-time only: the top-level CMakeLists configures host/ too
-  libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev
+  libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
 )
 
 mkdir -p "$state"/{lists/partial,archives/partial,etc}

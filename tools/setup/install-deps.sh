@@ -10,8 +10,8 @@ packages=(
   # firmware app and drivers
   libopencv-dev opencv-data libdlib-dev libdlib-data libceres-dev
   libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev
-  # host
-  libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev
+  # host (nlohmann-json: the recording reader, host/replay)
+  libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   # the face-state tools' convention tests (tests/tools)

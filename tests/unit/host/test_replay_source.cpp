@@ -5,14 +5,14 @@
 #include <string>
 
 #include "forward/csv_writer.h"
+#include "replay/recording_reader.h"
 #include "replay/replay_source.h"
 #include "wire/recording.h"
-#include "wire/recording_parse.h"
 
 namespace {
 
 using namespace mien;
-using wire::RecordingStatus;
+using replay::RecordingStatus;
 
 AuFrame expressive() {
   AuFrame f;
@@ -38,7 +38,7 @@ std::string line(const AuFrame& f) {
 TEST(RecordingParse, ReadsBackWhatTheWriterWrote) {
   const AuFrame f = expressive();
   AuFrame g;
-  ASSERT_EQ(wire::parseJsonLine(line(f), g).status, RecordingStatus::Ok);
+  ASSERT_EQ(replay::parseRecordingLine(line(f), g).status, RecordingStatus::Ok);
   EXPECT_EQ(g.deviceId, 258);
   EXPECT_EQ(g.sequence, 123456u);
   EXPECT_EQ(g.captureTimeUs, 1700000123456u);
@@ -59,7 +59,7 @@ TEST(RecordingParse, KeysInAnyOrderWithSpacesAndUnknownKeys) {
       "DCH": 0, "CLV": 0, "CJV": 1, "LCV": 0}, "face": false, "note": ["x", {"y": null}],
       "t_us": 42, "seq": 9 } )";
   AuFrame f;
-  ASSERT_EQ(wire::parseJsonLine(text, f).status, RecordingStatus::Ok);
+  ASSERT_EQ(replay::parseRecordingLine(text, f).status, RecordingStatus::Ok);
   EXPECT_EQ(f.sequence, 9u);
   EXPECT_EQ(f.captureTimeUs, 42u);
   EXPECT_FALSE(f.facePresent());
@@ -74,6 +74,7 @@ TEST(RecordingParse, RejectsAndLeavesTheFrameAlone) {
   struct Case {
     std::string text;
     RecordingStatus want;
+    std::string detail = {};  // what describe() names, where it names a key
   };
   auto replace = [&](const std::string& from, const std::string& to) {
     std::string s = good;
@@ -86,23 +87,29 @@ TEST(RecordingParse, RejectsAndLeavesTheFrameAlone) {
       {good.substr(0, 40), RecordingStatus::Syntax},
       {good + "x", RecordingStatus::Syntax},
       {"[1]", RecordingStatus::Syntax},
-      {replace("\"seq\":123456,", ""), RecordingStatus::MissingKey},
-      {replace("\"CJV\":0.3000,", ""), RecordingStatus::MissingKey},
-      {replace("\"seq\":123456", "\"seq\":-1"), RecordingStatus::BadValue},
+      {replace("\"seq\":123456,", ""), RecordingStatus::MissingKey, "seq"},
+      {replace("\"CJV\":0.3000,", ""), RecordingStatus::MissingKey, "au.CJV"},
+      {replace("\"seq\":123456", "\"seq\":-1"), RecordingStatus::BadValue, "seq"},
       {replace("\"seq\":123456", "\"seq\":4294967296"), RecordingStatus::BadValue},
       {replace("\"seq\":123456", "\"seq\":\"7\""), RecordingStatus::BadValue},
-      {replace("\"LBV\":-0.5000", "\"LBV\":2.5"), RecordingStatus::BadValue},
+      {replace("\"LBV\":-0.5000", "\"LBV\":2.5"), RecordingStatus::BadValue, "au.LBV"},
       {replace("\"tz\":600.000", "\"tz\":1e999"), RecordingStatus::BadValue},
       {replace("\"face\":true", "\"face\":1"), RecordingStatus::BadValue},
-      {replace("\"mouth_shape\":1", "\"mouth_shape\":2"), RecordingStatus::BadValue},
+      {replace("\"mouth_shape\":1", "\"mouth_shape\":2"), RecordingStatus::BadValue,
+       "states.mouth_shape"},
       {replace("\"conf\":0.784", "\"conf\":1.5"), RecordingStatus::BadValue},
-      {replace("\"device\":258", "\"device\":65536"), RecordingStatus::BadValue},
+      {replace("\"device\":258", "\"device\":65536"), RecordingStatus::BadValue, "device"},
+      {replace("\"rx\":-0.1000,", ""), RecordingStatus::MissingKey, "pose.rx"},
+      {replace("\"au\":{", "\"au\":7,\"x\":{"), RecordingStatus::BadValue, "au"},
       {"{\"x\":" + std::string(20, '[') + std::string(20, ']') + "}", RecordingStatus::Syntax},
   };
   for (const Case& c : cases) {
     AuFrame f;
     f.sequence = 77;
-    EXPECT_EQ(wire::parseJsonLine(c.text, f).status, c.want) << c.text;
+    const replay::RecordingError e = replay::parseRecordingLine(c.text, f);
+    EXPECT_EQ(e.status, c.want) << c.text;
+    if (!c.detail.empty()) EXPECT_EQ(e.detail, c.detail) << c.text;
+    EXPECT_LE(e.column, c.text.size()) << c.text;
     EXPECT_EQ(f.sequence, 77u) << c.text;
   }
 }
@@ -132,7 +139,7 @@ TEST(ReplaySource, NamesTheBadLine) {
   AuFrame f;
   const std::string text = line(f) + line(f) + "{\"seq\":1}\n";
   EXPECT_FALSE(replay::ReplaySource::fromText(text, "r.jsonl", error));
-  EXPECT_EQ(error.rfind("r.jsonl:3: missing key", 0), 0u) << error;
+  EXPECT_EQ(error, "r.jsonl:3: missing key: t_us");
   EXPECT_FALSE(replay::ReplaySource::fromText("\n\n", "e.jsonl", error));
   EXPECT_EQ(error, "e.jsonl: no frames in the recording");
 }

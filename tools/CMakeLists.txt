@@ -47,3 +47,8 @@ add_executable(mien-fit-eval fit_eval/fit_eval.cpp)
 target_link_libraries(mien-fit-eval PRIVATE mien::core ${OpenCV_LIBS})
 target_include_directories(mien-fit-eval PRIVATE ${OpenCV_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mien-fit-eval PRIVATE MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+# Tracking from the last frame's landmarks against the full cascade, on real
+# clips (docs/landmark-model.md).
+add_executable(mien-track-eval track_eval/track_eval.cpp)
+target_link_libraries(mien-track-eval PRIVATE mien::device_lib mien::camera mien::core)

@@ -54,25 +54,27 @@ void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int 
   for (int i = 0; i < m.featuresPerLevel; ++i) pixels_[i] = *pixelAt_[i];
 }
 
-void ErtPredictor::chooseLeaves(int level) {
+void ErtPredictor::chooseLeaves(int level, int trees) {
   const LandmarkModel& m = model_;
   const size_t firstTree = size_t(level) * m.treesPerLevel;
   int j = 0;
-  for (; j + kTreeBatch <= m.treesPerLevel; j += kTreeBatch) {
+  for (; j + kTreeBatch <= trees; j += kTreeBatch) {
     treeLeaves<kTreeBatch>(m.treeSplits(firstTree + j), m.depth, pixels_.data(), &leafIndex_[j]);
   }
-  for (; j < m.treesPerLevel; ++j) {
+  for (; j < trees; ++j) {
     leafIndex_[j] = treeLeaf(m.treeSplits(firstTree + j), m.depth, pixels_.data());
   }
-  for (j = 0; j < m.treesPerLevel; ++j) {
+  for (j = 0; j < trees; ++j) {
     leaves_[j] = m.treeLeaf(firstTree + j, leafIndex_[j]);
     shifts_[j] = uint8_t(m.leafShift(firstTree + j, leafIndex_[j]));
   }
 }
 
-void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out) {
+void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out,
+                           int treeLimit) {
   const LandmarkModel& m = model_;
   const int values = 2 * m.parts;
+  const int trees = treeLimit > 0 && treeLimit < m.treesPerLevel ? treeLimit : m.treesPerLevel;
   std::copy(mean_.begin(), mean_.end(), shape_.begin());
   for (int level = 0; level < m.levels; ++level) {
     // Feature pixels are placed relative to the current shape: the mean
@@ -82,9 +84,9 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
     // loads are independent of each other and are prefetched a few trees
     // ahead (the leaves, 32 MB, do not fit the inner caches; the walk is
     // cheap). Prefetching during the walk instead stalls the walk.
-    chooseLeaves(level);
-    for (int j = 0; j < m.treesPerLevel; ++j) {
-      if (j + kPrefetchTrees < m.treesPerLevel) prefetch(leaves_[j + kPrefetchTrees], values);
+    chooseLeaves(level, trees);
+    for (int j = 0; j < trees; ++j) {
+      if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
       addLeaf(shape_.data(), leaves_[j], values, shifts_[j]);
     }
   }

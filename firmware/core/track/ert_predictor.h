@@ -22,8 +22,10 @@ class ErtPredictor {
 
   // The landmarks of the face in `box`, in image pixels; out.size() must be
   // parts() (extra entries are left alone, missing ones are not written).
-  // Pixels outside the frame read as 0, as in dlib.
-  void predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out);
+  // Pixels outside the frame read as 0, as in dlib. trees > 0: only the first
+  // `trees` trees of each level are walked (a cheaper, less exact cascade;
+  // docs/landmark-model.md measures it); 0: all of them.
+  void predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out, int trees = 0);
 
   std::span<const int32_t> meanShapeRaw() const { return mean_; }
   // The last prediction in unit-box coordinates, raw UnitQ (x, y per point).
@@ -37,8 +39,9 @@ class ErtPredictor {
 
   // The feature pixels of `level` into pixels_, placed by the similarity t.
   void samplePixels(const GreyView& frame, const PixelBox& box, int level, Similarity t);
-  // Each tree's leaf of `level` for pixels_ into leaves_ and shifts_.
-  void chooseLeaves(int level);
+  // Each of the first `trees` trees' leaf of `level` for pixels_ into leaves_
+  // and shifts_.
+  void chooseLeaves(int level, int trees);
 
   LandmarkModel model_;
   std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape

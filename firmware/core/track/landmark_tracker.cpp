@@ -165,12 +165,12 @@ ConfidenceParts LandmarkTracker::assess(const GreyView& g, const PixelBox& b,
   return c;
 }
 
-TrackResult LandmarkTracker::predictIn(const GreyView& g, const PixelBox& box) {
+TrackResult LandmarkTracker::predictIn(const GreyView& g, const PixelBox& box, int trees) {
   TrackResult r;
   r.box = box;
   const int64_t w = int64_t(box.right) - box.left + 1, h = int64_t(box.bottom) - box.top + 1;
   if (g.empty() || w < options_.minBoxWidth || h < options_.minBoxWidth) return r;
-  predictor_.predict(g, box, r.landmarks);
+  predictor_.predict(g, box, r.landmarks, trees);
   const ConfidenceParts c = assess(g, box, r.landmarks);
   r.found = c.boxUsable && c.contrast >= options_.minContrast &&
             c.appearancePassed >= options_.minAppearanceTests &&
@@ -193,7 +193,7 @@ TrackResult LandmarkTracker::start(const GreyView& g, const PixelBox& detected) 
 
 TrackResult LandmarkTracker::track(const GreyView& g) {
   if (!tracking_) return {};
-  TrackResult r = predictIn(g, boxFromLandmarks(last_));
+  TrackResult r = predictIn(g, boxFromLandmarks(last_), options_.trackedTrees);
   tracking_ = r.found;
   if (r.found) last_ = r.landmarks;
   return r;

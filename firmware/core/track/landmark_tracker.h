@@ -26,6 +26,10 @@ struct TrackerOptions {
   // Fraction of the landmarks' spread a similarity of the mean shape explains
   // (R^2): faces stay far above it, shapes pushed by clutter fall below.
   fixed::Q1_14 minShapeAgreement = fixed::Q1_14(0.85);
+  // While a face is tracked, walk only the first trackedTrees trees of each
+  // cascade level (fewer instructions, a less exact cascade; the table in
+  // docs/landmark-model.md); 0: all of them, as at acquisition.
+  int trackedTrees = 0;
 };
 
 struct TrackResult {
@@ -60,6 +64,11 @@ class LandmarkTracker {
   // The landmarks tracking continues from (valid while tracking()).
   const Landmarks68& lastLandmarks() const { return last_; }
   void reset() { tracking_ = false; }
+  // Track on from these landmarks (another tracker's, for comparisons).
+  void continueFrom(const Landmarks68& landmarks) {
+    last_ = landmarks;
+    tracking_ = true;
+  }
 
   // The box the model expects for these landmarks: least-squares scale and
   // shift of the mean shape onto them (Q15.16 px in, int64 sums, px out).
@@ -70,7 +79,7 @@ class LandmarkTracker {
   const ErtPredictor& predictor() const { return predictor_; }
 
  private:
-  TrackResult predictIn(const GreyView& frame, const PixelBox& box);
+  TrackResult predictIn(const GreyView& frame, const PixelBox& box, int trees = 0);
 
   ErtPredictor predictor_;
   TrackerOptions options_;

@@ -80,8 +80,8 @@ uint64_t hashResult(uint64_t h, const TrackResult& r) {
 // Tracks through 12 frames of a face moving right and down; the predictor's
 // raw output in a box that follows it is hashed too, so the hash covers the
 // arithmetic even when the tracker (rightly) finds no face.
-uint64_t hashSequence(LandmarkModel model) {
-  LandmarkTracker tracker(std::move(model));
+uint64_t hashSequence(LandmarkModel model, TrackerOptions options = {}) {
+  LandmarkTracker tracker(std::move(model), options);
   uint64_t h = 14695981039346656037ull;
   const int w = 320, hgt = 240;
   for (int k = 0; k < 12; ++k) {
@@ -118,6 +118,23 @@ TEST(TrackTracker, ConvertedModelHashIsTheSameOnEveryArchitecture) {
   std::printf("converted-model tracking hash: 0x%016llx (%s)\n", (unsigned long long)h,
               path->c_str());
   EXPECT_EQ(h, kDlibModelHash) << std::hex << "got 0x" << h;
+}
+
+// Fewer trees per level on tracked frames: its own golden hash; a limit of
+// the whole level or more is the full cascade, bit for bit.
+constexpr uint64_t kSyntheticFewerTreesHash = 0xe641ae973c4e64d7ull;
+
+TEST(TrackTracker, FewerTreesWhileTrackingHashesTheSameEverywhere) {
+  TrackerOptions o;
+  o.trackedTrees = 13;  // of 40
+  const uint64_t h = hashSequence(makeSyntheticModel(5, 4, 40, 100, 4), o);
+  std::printf("synthetic-model tracking, 13 trees a level: 0x%016llx\n", (unsigned long long)h);
+  EXPECT_NE(h, kSyntheticHash);
+  EXPECT_EQ(h, kSyntheticFewerTreesHash) << std::hex << "got 0x" << h;
+  for (int all : {40, 500}) {
+    o.trackedTrees = all;
+    EXPECT_EQ(hashSequence(makeSyntheticModel(5, 4, 40, 100, 4), o), kSyntheticHash) << all;
+  }
 }
 
 // Frames and boxes that must give a clean "no face" and never read outside.
@@ -167,13 +184,18 @@ TEST(TrackTracker, BadInputGivesNoFaceWithTheConvertedModel) {
 }
 
 TEST(TrackTracker, NoHeapAllocationPerFrame) {
-  LandmarkTracker t(makeSyntheticModel(2, 5, 50, 200, 4));
+  TrackerOptions o;
+  o.trackedTrees = 20;
+  LandmarkTracker t(makeSyntheticModel(2, 5, 50, 200, 4)),
+      warm(makeSyntheticModel(2, 5, 50, 200, 4), o);
   const std::vector<uint8_t> img = drawFace(320, 240, 0, 0);
   const GreyView g{img.data(), 320, 240, 320};
   const long before = gAllocations.load();
   for (int k = 0; k < 5; ++k) {
     t.start(g, {96, 56, 224, 184});
     t.track(g);
+    warm.start(g, {96, 56, 224, 184});
+    warm.track(g);
     Landmarks68 out;
     const_cast<ErtPredictor&>(t.predictor()).predict(g, {90, 50, 230, 190}, out);
   }

@@ -30,6 +30,9 @@ const char* const kDeviceUsage =
     "  --device-id N       device id in every packet (0-65535, default 0)\n"
     "  --focal PX          camera focal length in pixels (default: frame width)\n"
     "  --config-dir DIR    folder with candide3.wfm and the mappings\n"
+    "  --verify V          where a tracked face is re-checked by the detector: inline (in\n"
+    "                      the frame), background (a worker thread: no frame waits for it)\n"
+    "                      or auto (default: inline for file: and synth:, else background)\n"
     "  --landmarks B       fixed (the core's tracker, default) or dlib (the float reference)\n"
     "  --fit MODE          direct (eq. 6 alone, fixed point, default), state-aware\n"
     "                      (Algorithm 1 in fixed point) or reference (the float Ceres direct fit)\n"
@@ -55,6 +58,13 @@ LandmarkBackend landmarkBackendFromName(const std::string& v, const std::string&
   if (v == "fixed") return LandmarkBackend::Fixed;
   if (v == "dlib") return LandmarkBackend::Dlib;
   throw ConfigError(where + ": must be fixed or dlib, not '" + v + "'");
+}
+
+VerifyMode verifyModeFromName(const std::string& v, const std::string& where) {
+  if (v == "auto") return VerifyMode::Auto;
+  if (v == "inline") return VerifyMode::Inline;
+  if (v == "background") return VerifyMode::Background;
+  throw ConfigError(where + ": must be auto, inline or background, not '" + v + "'");
 }
 
 FitBackend fitBackendFromName(const std::string& v, const std::string& where) {
@@ -148,8 +158,12 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     t.number("lost_error_ratio", c.chain.lostErrorRatio, 0.001, 1);
     t.number("no_face_relax", c.chain.noFaceRelax, 0, 1);
     t.integer("verify_every_frames", c.chain.verifyEveryFrames, 1, 100000);
+    t.integer("tracked_trees", c.chain.trackedTrees, 0, 100000);
     t.number("min_face_contrast", c.chain.minFaceContrast, 0, 255);
     std::string name;
+    t.str("verify", name);
+    if (!name.empty()) c.chain.verify = verifyModeFromName(name, origin + ": chain.verify");
+    name.clear();
     t.str("landmarks", name);
     if (!name.empty())
       c.chain.landmarks = landmarkBackendFromName(name, origin + ": chain.landmarks");
@@ -301,6 +315,8 @@ DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
       c.landmarkModel = args.value();
     } else if (args.is("--fixed-landmark-model")) {
       c.fixedLandmarkModel = args.value();
+    } else if (args.is("--verify")) {
+      c.chain.verify = named(verifyModeFromName);
     } else if (args.is("--landmarks")) {
       c.chain.landmarks = named(landmarkBackendFromName);
     } else if (args.is("--fit")) {

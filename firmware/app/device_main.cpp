@@ -160,6 +160,14 @@ int main(int argc, char** argv) {
     if (!cfg.stateModel.empty()) paths.stateModel = cfg.stateModel;
     mien::ChainOptions options = cfg.chain;
     options.deviceId = cfg.deviceId;
+    // Files and the emulated camera give the same packets on every run
+    // (tests and recordings rely on it); a camera's frames never wait for
+    // the detector's re-check.
+    if (options.verify == mien::VerifyMode::Auto) {
+      const bool reproducible =
+          cfg.camera.rfind("file:", 0) == 0 || cfg.camera.rfind("synth:", 0) == 0;
+      options.verify = reproducible ? mien::VerifyMode::Inline : mien::VerifyMode::Background;
+    }
     chain = std::make_unique<mien::DevicePipeline>(paths, options);
   } catch (const std::exception& e) {
     return fail(e.what());
@@ -252,7 +260,9 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(Clock::time_point(std::chrono::microseconds(start)) +
                                     std::chrono::microseconds(frame.captureTimeUs));
     }
+    const int64_t t1 = nowUs();
     mien::AuFrame out = chain->process(frame);
+    stats.pipelineUs.add(nowUs() - t1);
     ++stats.processed;
     const mien::pipeline::StageTimes& t = pipeline.lastTimes();
     if (t.detectUs) stats.detectUs.add(t.detectUs);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "background_verifier.h"
 #include "huge_page_memory.h"
 #if MIEN_HAVE_REFERENCE
 #include "reference/reference_stages.h"
@@ -33,7 +34,7 @@ int32_t ppm(double fraction) {
   return int32_t(std::lround(fraction * 1e6));
 }
 
-[[noreturn]] void noReference(const char* what) {
+[[noreturn, maybe_unused]] void noReference(const char* what) {
   throw std::runtime_error(std::string(what) +
                            " needs the float reference stages, which this mien-device was built "
                            "without (cmake -DMIEN_DEVICE_REFERENCE=ON)");
@@ -65,8 +66,10 @@ DevicePipeline::DevicePipeline(const ModelPaths& paths, const ChainOptions& opti
   } else {
     // The leaves on huge pages (huge_page_memory.h): 0.33 -> 0.30 ms per frame
     // for the predictor on the dev machine (bench_landmarks, its huge-pages variant).
+    track::TrackerOptions to;
+    to.trackedTrees = options.trackedTrees;
     tracker_ = std::make_unique<track::LandmarkTracker>(
-        track::loadLandmarkModel(paths.fixedLandmarkModel, hugePageMemory()));
+        track::loadLandmarkModel(paths.fixedLandmarkModel, hugePageMemory()), to);
     landmarks_ = std::make_unique<pipeline::TrackerStage>(*tracker_);
   }
   model_ = fit::parseCandide(fit::readTextFile(paths.candide), paths.candide);
@@ -114,8 +117,11 @@ DevicePipeline::DevicePipeline(const ModelPaths& paths, const ChainOptions& opti
   po.verifyEveryFrames = options.verifyEveryFrames;
   po.minStateProbability = states::ProbQ(options.minStateProbability);
   po.smoothing = options.smoothing && options.fit != FitBackend::Reference;
-  pipeline_ =
-      std::make_unique<pipeline::Pipeline>(*detector_, *landmarks_, *fit_, states_.get(), po);
+  if (options.verify == VerifyMode::Background) {
+    verifier_ = std::make_unique<BackgroundVerifier>(std::make_unique<CascadeStage>(paths.cascade));
+  }
+  pipeline_ = std::make_unique<pipeline::Pipeline>(*detector_, *landmarks_, *fit_, states_.get(),
+                                                   po, verifier_.get());
 }
 
 DevicePipeline::~DevicePipeline() = default;

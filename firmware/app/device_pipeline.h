@@ -59,6 +59,12 @@ struct CameraConfig {
   double cy = -1;
 };
 
+// Where a tracked face is re-checked by the detector: in the frame
+// (Inline: a run depends on its frames only), on a worker thread (Background:
+// no frame waits for the cascade), or Auto: inline for files and the emulated
+// camera, in the background for cameras (device_main decides).
+enum class VerifyMode { Auto, Inline, Background };
+
 struct ChainOptions {
   CameraConfig camera;
   LandmarkBackend landmarks = LandmarkBackend::Fixed;
@@ -81,6 +87,11 @@ struct ChainOptions {
   double noFaceRelax = 0.8;
   // A tracked face is re-checked by the detector (around its box) this often.
   int verifyEveryFrames = 15;
+  VerifyMode verify = VerifyMode::Auto;  // Auto is Inline here
+  // The fixed-point tracker on a tracked face walks the first this many trees
+  // of each cascade level; 0: all 500 (track::TrackerOptions::trackedTrees,
+  // docs/landmark-model.md: what fewer cost in accuracy).
+  int trackedTrees = 0;
   // Pixels inside the face box must vary at least this much (grey-level
   // standard deviation): a flat frame has no face.
   double minFaceContrast = 6.0;
@@ -102,6 +113,7 @@ class DevicePipeline {
 
  private:
   std::unique_ptr<pipeline::FaceDetector> detector_;
+  std::unique_ptr<pipeline::FaceVerifier> verifier_;  // VerifyMode::Background
   std::unique_ptr<track::LandmarkTracker> tracker_;
   std::unique_ptr<pipeline::LandmarkStage> landmarks_;
   fit::CandideModel model_;

@@ -57,11 +57,12 @@ void printStats(const DeviceStats& s, double seconds, bool final) {
                (unsigned long long)s.noFacePackets);
   std::fprintf(stderr,
                "mien-device: stats median ms: capture %.2f, detect %.2f (detector ran %llu times), "
-               "landmarks %.2f, states %.2f, fit %.2f, send %.3f; capture-to-send %s\n",
+               "landmarks %.2f, states %.2f, fit %.2f, send %.3f; pipeline median %.2f ms, "
+               "p99 %.2f ms; capture-to-send %s\n",
                s.captureUs.quantileMs(0.5), s.detectUs.quantileMs(0.5),
                (unsigned long long)s.detectorRuns, s.landmarksUs.quantileMs(0.5),
                s.statesUs.quantileMs(0.5), s.fitUs.quantileMs(0.5), s.sendUs.quantileMs(0.5),
-               latency);
+               s.pipelineUs.quantileMs(0.5), s.pipelineUs.quantileMs(0.99), latency);
   const states::TemplateStats& t = s.templates;
   std::fprintf(stderr,
                "mien-device: stats template hit rate %.1f %% (%llu hits, %llu misses; "

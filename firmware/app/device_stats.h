@@ -31,6 +31,7 @@ struct DeviceStats {
   uint64_t detectorRuns = 0;
   states::TemplateStats templates;
   Samples captureUs, detectUs, landmarksUs, statesUs, fitUs, sendUs, latencyUs;
+  Samples pipelineUs;  // the whole pipeline per frame: what the frame loop waits for
 };
 
 // The three --stats lines (at exit, or every N seconds).

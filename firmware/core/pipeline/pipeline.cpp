@@ -39,8 +39,14 @@ uint8_t confidence(const FitOutput& f, int32_t ppm) {
 }  // namespace
 
 Pipeline::Pipeline(FaceDetector& detector, LandmarkStage& landmarks, FitStage& fit,
-                   states::StateRecogniser* states, const PipelineOptions& options)
-    : detector_(detector), landmarks_(landmarks), fit_(fit), states_(states), options_(options) {
+                   states::StateRecogniser* states, const PipelineOptions& options,
+                   FaceVerifier* verifier)
+    : detector_(detector),
+      landmarks_(landmarks),
+      fit_(fit),
+      states_(states),
+      verifier_(verifier),
+      options_(options) {
   last_.deviceId = options_.deviceId;
   last_.pose.tz = fixed::Q12_3(600.0);
 }
@@ -99,7 +105,10 @@ AuFrame Pipeline::process(const GreyView& frame, uint64_t captureTimeUs) {
   bool face = false;
   if (tracked_) {
     const PixelBox box = landmarks_.trackedBox();
-    if (++framesSinceVerify_ < options_.verifyEveryFrames || verifyTracked(frame, box)) {
+    const bool stillThere = verifier_ ? verifyInBackground(frame, box)
+                                      : (++framesSinceVerify_ < options_.verifyEveryFrames ||
+                                         verifyTracked(frame, box));
+    if (stillThere) {
       const int64_t t0 = nowUs();
       const LandmarkResult lm = landmarks_.track(frame);
       times_.landmarksUs += nowUs() - t0;
@@ -108,6 +117,7 @@ AuFrame Pipeline::process(const GreyView& frame, uint64_t captureTimeUs) {
   }
   if (!face) {
     framesSinceVerify_ = 0;
+    pendingCheck_ = 0;  // an answer about the face that went is not wanted
     tracked_ = false;
     resetFace();
     const int64_t t0 = nowUs();
@@ -139,17 +149,43 @@ AuFrame Pipeline::process(const GreyView& frame, uint64_t captureTimeUs) {
   return out;
 }
 
-bool Pipeline::verifyTracked(const GreyView& g, const PixelBox& box) {
-  framesSinceVerify_ = 0;
-  // Search twice the box (half a box on each side), clipped to the frame.
+namespace {
+
+// Where a tracked face is re-checked: twice its box (half a box on each
+// side), clipped to the frame.
+GreyView searchRegion(const GreyView& g, const PixelBox& box) {
   const int32_t w = box.width(), h = box.height();
   const int x0 = std::clamp((2 * box.left - w) / 2, 0, g.width - 1);
   const int y0 = std::clamp((2 * box.top - h) / 2, 0, g.height - 1);
   const int x1 = std::clamp((2 * box.left + 3 * w) / 2, x0 + 1, g.width);
   const int y1 = std::clamp((2 * box.top + 3 * h) / 2, y0 + 1, g.height);
-  const GreyView roi{g.row(y0) + x0, x1 - x0, y1 - y0, g.stride};
+  return GreyView{g.row(y0) + x0, x1 - x0, y1 - y0, g.stride};
+}
+
+}  // namespace
+
+bool Pipeline::verifyInBackground(const GreyView& g, const PixelBox& box) {
+  if (pendingCheck_ != 0) {
+    const std::optional<bool> there = verifier_->answer(pendingCheck_);
+    if (!there) return true;  // still running: keep tracking
+    pendingCheck_ = 0;
+    ++detectorRuns_;
+    if (!*there) return false;
+  }
+  if (++framesSinceVerify_ >= options_.verifyEveryFrames) {
+    const int64_t t0 = nowUs();
+    pendingCheck_ = verifier_->submit(searchRegion(g, box), box.width());
+    times_.detectUs += nowUs() - t0;  // the hand-over only
+    if (pendingCheck_ != 0) framesSinceVerify_ = 0;
+  }
+  return true;
+}
+
+bool Pipeline::verifyTracked(const GreyView& g, const PixelBox& box) {
+  framesSinceVerify_ = 0;
+  const GreyView roi = searchRegion(g, box);
   const int64_t t0 = nowUs();
-  const bool found = detector_.detect(roi, w).has_value();
+  const bool found = detector_.detect(roi, box.width()).has_value();
   times_.detectUs += nowUs() - t0;
   ++detectorRuns_;
   return found;

@@ -2,7 +2,9 @@
 // The frame's path, in one place (DESIGN.md, "Data flow"):
 //
 //   process(frame)
-//     tracked? trackedBox() -> every verifyEveryFrames frames detector.detect(region)
+//     tracked? trackedBox() -> every verifyEveryFrames frames detector.detect(region),
+//              or, with a verifier, verifier.submit(region) and a later frame's
+//              verifier.answer() (the check off the frame path)
 //              landmarks.track(frame)
 //     else     detector.detect(frame) -> landmarks.start(frame, box)
 //     states.process(frame, landmarks)     the face states, and which are sure
@@ -55,9 +57,13 @@ struct StageTimes {
 
 class Pipeline {
  public:
-  // The stages outlive the pipeline; states may be null (the state stage off).
+  // The stages outlive the pipeline; states may be null (the state stage
+  // off). verifier: re-checks of a tracked face go to it instead of the
+  // detector (null: the detector re-checks in the frame, which makes a run
+  // depend on its frames only, not on timing).
   Pipeline(FaceDetector& detector, LandmarkStage& landmarks, FitStage& fit,
-           states::StateRecogniser* states, const PipelineOptions& options);
+           states::StateRecogniser* states, const PipelineOptions& options,
+           FaceVerifier* verifier = nullptr);
 
   // One frame in, one AuFrame out (the sequence number is the caller's).
   AuFrame process(const GreyView& frame, uint64_t captureTimeUs);
@@ -82,6 +88,8 @@ class Pipeline {
   // when the fit says they are not on a face.
   bool fitFace(const GreyView& frame, const LandmarkResult& lm, FaceFit& out);
   bool verifyTracked(const GreyView& frame, const PixelBox& box);
+  // The verifier's side: false when an answer says the face went.
+  bool verifyInBackground(const GreyView& frame, const PixelBox& box);
   void resetFace();
   AuFrame noFace(uint64_t captureTimeUs);
 
@@ -89,6 +97,8 @@ class Pipeline {
   LandmarkStage& landmarks_;
   FitStage& fit_;
   states::StateRecogniser* states_;
+  FaceVerifier* verifier_;
+  uint64_t pendingCheck_ = 0;  // the verifier's ticket in flight, 0: none
   PipelineOptions options_;
   anim::AuSmoother smoother_;
   bool tracked_ = false;

@@ -28,6 +28,22 @@ class FaceDetector {
   virtual std::optional<PixelBox> detect(const GreyView& frame, int32_t expectedWidth) = 0;
 };
 
+// Re-checks a tracked face off the frame path (in mien-device, a worker
+// thread with its own cascade): submit() hands a region over and returns at
+// once; the answer comes in a later frame. The pipeline keeps at most one
+// check in flight, so a slow detector never holds up a tracked frame.
+class FaceVerifier {
+ public:
+  virtual ~FaceVerifier() = default;
+  // Starts a check for a face about expectedWidth wide in `region`, which
+  // the verifier copies before returning. A ticket (> 0), or 0 when a check
+  // is still running (ask again in a later frame).
+  virtual uint64_t submit(const GreyView& region, int32_t expectedWidth) = 0;
+  // The answer for `ticket` once it is in (true: the face is there), then
+  // forgotten; none while the check runs.
+  virtual std::optional<bool> answer(uint64_t ticket) = 0;
+};
+
 struct LandmarkResult {
   bool found = false;
   Landmarks68 landmarks{};

@@ -41,6 +41,8 @@ TEST(DeviceConfig, ShippedFileLoads) {
   EXPECT_EQ(c.chain.lostErrorRatio, d.chain.lostErrorRatio);
   EXPECT_EQ(c.chain.noFaceRelax, d.chain.noFaceRelax);
   EXPECT_EQ(c.chain.verifyEveryFrames, d.chain.verifyEveryFrames);
+  EXPECT_EQ(c.chain.verify, d.chain.verify);
+  EXPECT_EQ(c.chain.trackedTrees, d.chain.trackedTrees);
   EXPECT_EQ(c.chain.minFaceContrast, d.chain.minFaceContrast);
   EXPECT_EQ(c.reopenMinMs, d.reopenMinMs);
   EXPECT_EQ(c.reopenMaxMs, d.reopenMaxMs);
@@ -94,6 +96,8 @@ device_id = 7
 [chain]
 focal_px = 600.5
 verify_every_frames = 5
+tracked_trees = 250
+verify = "background"
 states = "c2"
 prior = "observed"
 [leds]
@@ -113,6 +117,8 @@ pattern = "blink"
   EXPECT_EQ(c.deviceId, 7);
   EXPECT_DOUBLE_EQ(c.chain.camera.focal, 600.5);
   EXPECT_EQ(c.chain.verifyEveryFrames, 5);
+  EXPECT_EQ(c.chain.trackedTrees, 250);
+  EXPECT_EQ(c.chain.verify, VerifyMode::Background);
   EXPECT_EQ(c.chain.states, StatesMode::C2);
   EXPECT_EQ(c.chain.statesPrior, states::StatePrior::Observed);
   EXPECT_EQ(c.ledMode, LedMode::Console);
@@ -144,6 +150,9 @@ TEST(DeviceConfig, EveryBadValueNamesItsKey) {
       {"[chain]\nlost_error_ratio = 0", "chain.lost_error_ratio: must be in"},
       {"[chain]\nno_face_relax = 1.5", "chain.no_face_relax: must be in [0, 1]"},
       {"[chain]\nverify_every_frames = 0", "chain.verify_every_frames: must be in"},
+      {"[chain]\nverify = \"later\"",
+       "chain.verify: must be auto, inline or background, not 'later'"},
+      {"[chain]\ntracked_trees = -1", "chain.tracked_trees: must be in"},
       {"[chain]\nmin_face_contrast = true", "chain.min_face_contrast: must be a number"},
       {"[chain]\nprior = \"hmm\"", "chain.prior: must be filtered or observed, not 'hmm'"},
       {"[resilience]\nreopen_min_ms = 500\nreopen_max_ms = 100",

@@ -1,0 +1,83 @@
+#include "background_verifier.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace mien {
+
+BackgroundVerifier::BackgroundVerifier(std::unique_ptr<pipeline::FaceDetector> detector)
+    : detector_(std::move(detector)), worker_([this] { run(); }) {}
+
+BackgroundVerifier::~BackgroundVerifier() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  worker_.join();
+}
+
+uint64_t BackgroundVerifier::submit(const GreyView& region, int32_t expectedWidth) {
+  if (region.empty()) return 0;
+  uint64_t ticket = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (busy_ || stop_) return 0;
+    // The worker is idle, so the buffer is ours to fill. It grows to the
+    // largest region once and is reused.
+    const size_t need = size_t(region.width) * size_t(region.height);
+    if (pixels_.size() < need) pixels_.resize(need);
+    for (int y = 0; y < region.height; ++y) {
+      std::memcpy(pixels_.data() + size_t(y) * size_t(region.width), region.row(y),
+                  size_t(region.width));
+    }
+    width_ = region.width;
+    height_ = region.height;
+    expectedWidth_ = expectedWidth;
+    busy_ = true;
+    answered_ = 0;
+    ticket = ++ticket_;
+  }
+  wake_.notify_one();
+  return ticket;
+}
+
+std::optional<bool> BackgroundVerifier::answer(uint64_t ticket) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (ticket == 0 || answered_ != ticket) return std::nullopt;
+  answered_ = 0;
+  return answer_;
+}
+
+uint64_t BackgroundVerifier::checksDone() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return done_;
+}
+
+void BackgroundVerifier::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || (busy_ && !running_); });
+    if (stop_) return;
+    running_ = true;
+    const uint64_t ticket = ticket_;
+    const GreyView region{pixels_.data(), width_, height_, width_};
+    const int32_t expected = expectedWidth_;
+    lock.unlock();
+    // submit() leaves the buffer alone while busy_: no lock needed to read it.
+    bool found = false;
+    try {
+      found = detector_->detect(region, expected).has_value();
+    } catch (...) {
+      found = true;  // a detector that fails says nothing against the face
+    }
+    lock.lock();
+    answer_ = found;
+    answered_ = ticket;
+    running_ = false;
+    busy_ = false;
+    ++done_;
+  }
+}
+
+}  // namespace mien

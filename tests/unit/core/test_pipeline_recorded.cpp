@@ -26,21 +26,14 @@
 #include "reference/recorded_landmarks.h"
 #include "states/state_model.h"
 #include "states/state_recogniser.h"
+#include "unit/core/fnv1a.h"
 
 namespace mien::pipeline {
 namespace {
 
 constexpr int kWidth = 640, kHeight = 480;
 
-struct Fnv1a {
-  uint64_t value = 14695981039346656037ull;
-  void add(int64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      value ^= uint64_t(v >> (8 * i)) & 0xff;
-      value *= 1099511628211ull;
-    }
-  }
-};
+using mien::testing::Fnv1a;
 
 int px(fixed::Q15_16 v) {
   return v.raw() >> 16;

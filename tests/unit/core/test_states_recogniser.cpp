@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "states/state_recogniser.h"
+#include "unit/core/fnv1a.h"
 #include "unit/core/test_states_face.h"
 #include "unit/core/test_states_models.h"
 
@@ -362,16 +363,7 @@ StateModel pseudoRandomModel(uint32_t seed) {
   return m;
 }
 
-// 64-bit FNV-1a over the bytes of each value, little-endian.
-struct Fnv1a {
-  uint64_t value = 14695981039346656037ull;
-  void add(int64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      value ^= uint64_t(v >> (8 * i)) & 0xff;
-      value *= 1099511628211ull;
-    }
-  }
-};
+using mien::testing::Fnv1a;
 
 uint32_t stateWord(const FaceStates& st) {
   return uint32_t(st.browFrown) | uint32_t(st.eyeClosedLeft) << 1 |

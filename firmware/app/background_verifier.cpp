@@ -1,5 +1,9 @@
 #include "background_verifier.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 
@@ -55,6 +59,9 @@ uint64_t BackgroundVerifier::checksDone() const {
 }
 
 void BackgroundVerifier::run() {
+  // Below the frame loop: when both want a core, the frame goes first. (A
+  // thread's nice value is its own on Linux; failing to set it is harmless.)
+  (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [this] { return stop_ || (busy_ && !running_); });

@@ -20,6 +20,9 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
   } else {
     h->replay_ = replay::ReplaySource::open(config.replay, error);
     if (!h->replay_) return nullptr;
+    if (!h->replay_->warning().empty()) {
+      std::fprintf(stderr, "mien-host: warning: %s\n", h->replay_->warning().c_str());
+    }
   }
   if (!config.record.empty() && !h->recorder_.open(config.record, error)) return nullptr;
 
@@ -62,7 +65,7 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
 
 bool Host::handle(const AuFrame& frame, Clock::time_point arrived) {
   if (!config_.record.empty() && !recorder_.write(frame)) {
-    std::fprintf(stderr, "mien-host: cannot write %s\n", config_.record.c_str());
+    std::fprintf(stderr, "mien-host: %s\n", recorder_.lastError().c_str());
     return false;
   }
   if (!forwarders_.empty()) {

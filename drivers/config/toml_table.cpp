@@ -1,6 +1,7 @@
 #include "config/toml_table.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -17,10 +18,15 @@ toml::table parseToml(const std::string& text, const std::string& origin) {
 }
 
 std::string readConfigFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError("cannot read config " + path + ": it is a directory, not a TOML file");
+  }
   std::ifstream in(path);
   if (!in) throw ConfigError("cannot read config " + path);
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ConfigError("cannot read config " + path);
   return ss.str();
 }
 

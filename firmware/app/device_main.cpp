@@ -11,7 +11,6 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -25,7 +24,7 @@
 #include "gpio/status_leds.h"
 #include "link/link_spec.h"
 #include "link/packet_link.h"
-#include "wire/recording.h"
+#include "record/recorder.h"
 
 namespace {
 
@@ -181,11 +180,10 @@ int main(int argc, char** argv) {
     if (spec) sender = mien::link::makePacketSender(*spec, error);
     if (!sender) return fail(error);
   }
-  std::ofstream recordFile;
-  if (!cfg.record.empty()) {
-    recordFile.open(cfg.record, std::ios::trunc);
-    if (!recordFile) return fail("cannot write " + cfg.record);
-  }
+  // One flushed line per frame: a kill -9 loses nothing that was sent.
+  mien::host::Recorder recorder;
+  if (!cfg.record.empty() && !recorder.open(cfg.record, error)) return fail(error);
+  bool recordFailed = false;
   Leds leds;
   if (!openLeds(cfg, leds, error)) return fail(error);
 
@@ -194,8 +192,6 @@ int main(int argc, char** argv) {
 
   mien::DeviceStats stats;
   uint32_t sequence = 0;
-  std::string line;
-  line.reserve(1024);
   const int64_t start = nowUs();
   int64_t nextStats = start + int64_t(cfg.statsEverySec * 1e6);
   mien::gpio::LedInputs ledIn;
@@ -214,10 +210,10 @@ int main(int argc, char** argv) {
     stats.sendUs.add(nowUs() - t);
     if (!ok) ++stats.linkErrors;
     ledIn.streaming = sender && ok;
-    if (recordFile) {
-      line.clear();
-      mien::wire::appendJsonLine(out, line);
-      recordFile << line;
+    if (!cfg.record.empty() && !recordFailed && !recorder.write(out)) {
+      std::fprintf(stderr, "mien-device: %s\n", recorder.lastError().c_str());
+      recordFailed = true;  // every write error is an error: stop, exit non-zero
+      gStop = true;
     }
   };
   auto sync = [&] {
@@ -292,10 +288,9 @@ int main(int argc, char** argv) {
       nextStats += int64_t(cfg.statsEverySec * 1e6);
     }
   }
-  recordFile.flush();
   if (leds.controller) leds.controller->allOff();
   sync();
-  if (!cfg.quiet) mien::printSummary(stats, sequence, gStop);
+  if (!cfg.quiet) mien::printSummary(stats, sequence, gStop && !recordFailed);
   if (cfg.stats) mien::printStats(stats, double(nowUs() - start) / 1e6, true);
-  return 0;
+  return recordFailed ? 1 : 0;
 }

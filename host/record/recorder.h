@@ -1,6 +1,8 @@
 #pragma once
-// Writes received frames as JSON lines (firmware/core/wire/recording.h), one
-// flushed line per frame so that nothing is lost when the host is stopped.
+// Writes frames as JSON lines (firmware/core/wire/recording.h), one flushed
+// line per frame so that nothing is lost when the program is stopped, even
+// by kill -9: mien-host's --record of what it received and mien-device's of
+// what it sent (std and the core only: the mien::recorder library).
 
 #include <cstdio>
 #include <string>
@@ -18,11 +20,15 @@ class Recorder {
 
   // Opens (truncates) the file; false with `error` filled on failure.
   bool open(const std::string& path, std::string& error);
+  // False when the line could not be written whole (a full disk, a lost
+  // device): then lastError() says so, naming the file.
   bool write(const AuFrame& frame);
   uint64_t written() const { return written_; }
+  const std::string& lastError() const { return error_; }
 
  private:
   std::FILE* file_ = nullptr;
+  std::string path_, error_;
   std::string line_;
   uint64_t written_ = 0;
 };

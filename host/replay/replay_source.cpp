@@ -39,6 +39,14 @@ std::unique_ptr<ReplaySource> ReplaySource::fromText(const std::string& text,
     AuFrame f;
     const RecordingError r = parseRecordingLine(line, f);
     if (r.status == RecordingStatus::Blank) continue;
+    if (r.status != RecordingStatus::Ok && nl == std::string::npos && lineNo > 1) {
+      // A last line without its newline that does not parse is what a
+      // killed recorder leaves: replay the whole lines before it.
+      src->warning_ = name + ":" + std::to_string(lineNo) + ": the last line is torn (" +
+                      std::to_string(line.size()) + " bytes, no newline, " + r.describe() +
+                      "): skipped, the frames before it are replayed";
+      break;
+    }
     if (r.status != RecordingStatus::Ok) {
       error = name + ":" + std::to_string(lineNo) + ": " + r.describe();
       return nullptr;

@@ -24,6 +24,8 @@ class ReplaySource {
   static std::unique_ptr<ReplaySource> fromText(const std::string& text, const std::string& name,
                                                 std::string& error);
 
+  // Not empty when the last line was torn and skipped (one line, FILE:LINE).
+  const std::string& warning() const { return warning_; }
   std::size_t size() const { return frames_.size(); }
   bool done() const { return next_ == frames_.size(); }
   // Seconds after the start of the replay, at speed 1, when frame i is due.
@@ -37,6 +39,7 @@ class ReplaySource {
   std::vector<AuFrame> frames_;
   std::vector<double> due_;
   std::size_t next_ = 0;
+  std::string warning_;
 };
 
 }  // namespace mien::replay

@@ -35,6 +35,11 @@ def main():
     expect([args.device, "--camera", f"file:{args.image}", "--send", "udp:nowhere"], "udp:nowhere")
     expect([args.device, "--frames", "zero"], "--frames")
     expect([args.device, "--camera", f"file:{args.work}", "--record", "/dev/null"], "no images")
+    # Every write error on a recording is an error (a full disk here).
+    expect([args.device, "--camera", f"file:{args.image}?repeat=3", "--record", "/dev/full", "--quiet"],
+           "cannot write /dev/full")
+    expect([args.device, "--config", args.work], "it is a directory")
+    expect([args.host, "--config", args.work], "it is a directory")
     expect([args.host, "--bogus"], "unknown argument '--bogus'")
     expect([args.host], "--listen is required")
     expect([args.host, "--listen", "tcp:9"], "tcp:9")

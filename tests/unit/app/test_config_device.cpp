@@ -260,5 +260,17 @@ TEST_F(DeviceArgs, BadFlagsAndMissingSettingsSayWhat) {
             std::string::npos);
 }
 
+TEST(DeviceConfig, ADirectoryIsNotAConfigFile) {
+  DeviceConfig c;
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  try {
+    loadDeviceConfigFile(dir, c);
+    FAIL() << "a directory was accepted as a config";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "cannot read config " + dir + ": it is a directory, not a TOML file");
+  }
+}
+
 }  // namespace
 }  // namespace mien

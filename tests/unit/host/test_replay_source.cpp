@@ -144,6 +144,28 @@ TEST(ReplaySource, NamesTheBadLine) {
   EXPECT_EQ(error, "e.jsonl: no frames in the recording");
 }
 
+TEST(ReplaySource, ATornLastLineIsSkippedWithAWarning) {
+  // What kill -9 leaves: whole lines, then part of one without its newline.
+  AuFrame f;
+  const std::string whole = line(f) + line(f);
+  const std::string torn = line(f).substr(0, 57);
+  std::string error;
+  auto src = replay::ReplaySource::fromText(whole + torn, "k.jsonl", error);
+  ASSERT_TRUE(src) << error;
+  EXPECT_EQ(src->size(), 2u);
+  EXPECT_EQ(src->warning().rfind("k.jsonl:3: the last line is torn (57 bytes, no newline", 0), 0u)
+      << src->warning();
+  // A bad line with its newline is not torn: the file is refused.
+  EXPECT_FALSE(replay::ReplaySource::fromText(whole + torn + "\n", "k.jsonl", error));
+  EXPECT_EQ(error.rfind("k.jsonl:3: not a JSON object", 0), 0u) << error;
+  // A whole last line without its newline is a frame like any other.
+  const std::string last = line(f);
+  src = replay::ReplaySource::fromText(whole + last.substr(0, last.size() - 1), "k.jsonl", error);
+  ASSERT_TRUE(src) << error;
+  EXPECT_EQ(src->size(), 3u);
+  EXPECT_TRUE(src->warning().empty());
+}
+
 TEST(CsvWriter, RowHasTheHeadersColumns) {
   std::string row;
   forward::CsvWriter::appendRow(expressive(), row);

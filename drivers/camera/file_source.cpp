@@ -158,11 +158,28 @@ class FileSource : public FrameSource {
   bool decode(std::string& error) {
     cv::Mat img;
     if (!images_.empty()) {
-      const std::string& path = images_[imageIndex_];
-      img = cv::imread(path, cv::IMREAD_UNCHANGED);
-      if (img.empty()) {
-        error = "cannot decode image " + path;
-        return false;
+      // An image that cannot be decoded is skipped with one warning naming
+      // it; a folder with none that can, or a single bad image, is an error.
+      for (;;) {
+        const std::string& path = images_[imageIndex_];
+        // A file found bad once is not read again on the next pass.
+        const bool knownBad =
+            std::find(badImages_.begin(), badImages_.end(), path) != badImages_.end();
+        if (!knownBad) img = cv::imread(path, cv::IMREAD_UNCHANGED);
+        if (!img.empty()) break;
+        if (images_.size() == 1) {
+          error = "cannot decode image " + path;
+          return false;
+        }
+        if (!knownBad) {
+          badImages_.push_back(path);
+          warnings_.push_back("skipping " + path + ": cannot decode it as an image");
+        }
+        if (badImages_.size() == images_.size()) {
+          error = "no image in " + opt_.path + " can be decoded (" + path + " is one)";
+          return false;
+        }
+        if (!advance()) return false;  // the last images were bad: the end
       }
     } else {
       if (!video_.read(img) || img.empty()) {
@@ -195,6 +212,7 @@ class FileSource : public FrameSource {
   FileOptions opt_;
   double fps_;
   std::vector<std::string> images_;
+  std::vector<std::string> badImages_;  // skipped, each warned about once
   size_t imageIndex_ = 0;
   int pass_ = 0;
   cv::VideoCapture video_;

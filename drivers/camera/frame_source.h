@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "image/grey_view.h"
@@ -35,6 +36,9 @@ class FrameSource {
   // What the source is, for logs: "file:clip.mp4 (640x480, 30 fps, 300 frames)".
   virtual std::string describe() const = 0;
   const std::string& error() const { return error_; }
+  // What went wrong without stopping the source since the last call, one
+  // line each (a file source skips an image it cannot decode, naming it).
+  virtual std::vector<std::string> takeWarnings() { return std::move(warnings_); }
   // Frames the source knows it lost (a camera's sequence gaps); files: 0.
   virtual uint64_t droppedFrames() const { return 0; }
   // True when captureTimeUs is on CLOCK_MONOTONIC (a camera driver's
@@ -43,6 +47,7 @@ class FrameSource {
 
  protected:
   std::string error_;
+  std::vector<std::string> warnings_;
 };
 
 // A source that knows what its frames show (the emulated camera, synth:):

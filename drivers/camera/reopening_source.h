@@ -40,6 +40,9 @@ class ReopeningSource final : public FrameSource {
   double fps() const override { return fps_; }
   std::string describe() const override { return describe_; }
   uint64_t droppedFrames() const override;
+  std::vector<std::string> takeWarnings() override {
+    return source_ ? source_->takeWarnings() : std::vector<std::string>{};
+  }
   bool monotonicTimestamps() const override {
     return source_ && source_->monotonicTimestamps() && offsetUs_ == 0;
   }

@@ -235,6 +235,9 @@ int main(int argc, char** argv) {
     const int64_t t0 = nowUs();
     mien::Frame frame;
     const mien::FrameStatus st = source.next(frame);
+    for (const std::string& w : source.takeWarnings()) {
+      std::fprintf(stderr, "mien-device: warning: %s\n", w.c_str());
+    }
     if (st == mien::FrameStatus::End) break;
     if (st == mien::FrameStatus::Error) {
       if (gStop) break;

@@ -74,6 +74,47 @@ TEST_F(FileSourceTest, PlaysAFolderInNameOrder) {
   EXPECT_EQ(src->next(f), FrameStatus::End);
 }
 
+TEST_F(FileSourceTest, SkipsAnImageItCannotDecodeAndSaysWhichOnce) {
+  // f1.png is a PNG cut to its first 40 bytes; f3.png, the last, is cut too.
+  for (int k : {0, 1, 2, 3}) {
+    cv::Mat m(8, 8, CV_8UC1, cv::Scalar(10 * k));
+    const std::string path = (dir_ / ("f" + std::to_string(k) + ".png")).string();
+    ASSERT_TRUE(cv::imwrite(path, m));
+    if (k == 1 || k == 3) fs::resize_file(path, 40);
+  }
+  std::string error;
+  auto src = openFrameSource("file:" + dir_.string() + "?repeat=2", error);
+  ASSERT_TRUE(src) << error;
+  std::vector<int> seen;
+  std::vector<uint64_t> times;
+  std::vector<std::string> warnings;
+  Frame f;
+  FrameStatus st;
+  while ((st = src->next(f)) == FrameStatus::Ok) {
+    seen.push_back(f.grey.at(0, 0));
+    times.push_back(f.captureTimeUs);
+    for (auto& w : src->takeWarnings()) warnings.push_back(w);
+  }
+  EXPECT_EQ(st, FrameStatus::End);  // the folder finishes: no error, no endless reopening
+  EXPECT_EQ(seen, (std::vector<int>{0, 20, 0, 20}));
+  for (size_t i = 1; i < times.size(); ++i) EXPECT_GT(times[i], times[i - 1]);
+  for (auto& w : src->takeWarnings()) warnings.push_back(w);
+  ASSERT_EQ(warnings.size(), 2u);  // each bad file once, over both passes
+  EXPECT_NE(warnings[0].find("f1.png: cannot decode it as an image"), std::string::npos);
+  EXPECT_NE(warnings[1].find("f3.png"), std::string::npos);
+}
+
+TEST_F(FileSourceTest, AFolderOfUndecodableImagesIsAnError) {
+  for (int k : {0, 1}) {
+    const std::string path = (dir_ / ("g" + std::to_string(k) + ".png")).string();
+    std::ofstream(path) << "\x89PNG not really";
+  }
+  std::string error;
+  EXPECT_FALSE(openFrameSource("file:" + dir_.string(), error));
+  EXPECT_NE(error.find("no image in " + dir_.string() + " can be decoded"), std::string::npos)
+      << error;
+}
+
 TEST_F(FileSourceTest, PlaysAVideo) {
   const std::string path = (dir_ / "v.avi").string();
   cv::VideoWriter w(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, cv::Size(64, 48));

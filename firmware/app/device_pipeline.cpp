@@ -76,6 +76,7 @@ DevicePipeline::DevicePipeline(const ModelPaths& paths, const ChainOptions& opti
   const fit::AuBasis aus = fit::buildAuBasis(model_, fit::readTextFile(paths.auMap), paths.auMap);
   const auto map =
       fit::parseLandmarkMap(model_, fit::readTextFile(paths.landmarkMap), paths.landmarkMap);
+  fit::checkLandmarkMapCoversAus(aus, map, paths.landmarkMap);
   if (options.fit == FitBackend::Reference) {
 #if MIEN_HAVE_REFERENCE
     fit_ = reference::makeReferenceFitStage(

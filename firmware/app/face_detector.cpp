@@ -1,6 +1,8 @@
 #include "face_detector.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 #include <stdexcept>
@@ -9,9 +11,29 @@ namespace mien {
 
 CascadeDetector::CascadeDetector(const std::string& cascadePath, int detectWidth)
     : cascade_(std::make_unique<cv::CascadeClassifier>()), detectWidth_(detectWidth) {
-  if (!cascade_->load(cascadePath)) {
-    throw std::runtime_error("cannot load face cascade " + cascadePath +
-                             " (Debian package opencv-data)");
+  // Checked before OpenCV sees it: its own errors on a missing, empty or
+  // zeroed file are internal assertion texts without the file's name.
+  const std::string what = "face cascade " + cascadePath;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(cascadePath, ec)) {
+    throw std::runtime_error("cannot read " + what + ": no such file (Debian package opencv-data)");
+  }
+  std::ifstream in(cascadePath, std::ios::binary);
+  char head[64] = {};
+  in.read(head, sizeof head);
+  const std::string start(head, size_t(in.gcount()));
+  if (start.find("<?xml") != 0 && start.find("<opencv_storage") != 0) {
+    throw std::runtime_error(what + ": not an OpenCV cascade (" +
+                             (start.empty() ? "an empty file" : "no XML header") + ")");
+  }
+  bool loaded = false;
+  try {
+    loaded = cascade_->load(cascadePath);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(what + ": not a valid OpenCV cascade (" + e.err + ")");
+  }
+  if (!loaded || cascade_->empty()) {
+    throw std::runtime_error(what + ": not a valid OpenCV cascade");
   }
 }
 

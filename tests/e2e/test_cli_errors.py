@@ -39,6 +39,15 @@ def main():
     expect([args.device, "--camera", f"file:{args.image}?repeat=3", "--record", "/dev/full", "--quiet"],
            "cannot write /dev/full")
     expect([args.device, "--config", args.work], "it is a directory")
+    # A cascade file that is empty or zeroed is named, not an OpenCV assertion.
+    empty = os.path.join(args.work, "empty-cascade.xml")
+    open(empty, "w").close()
+    zeroed = os.path.join(args.work, "zeroed-cascade.xml")
+    with open(zeroed, "wb") as f:
+        f.write(bytes(4096))
+    for bad in (empty, zeroed):
+        expect([args.device, "--camera", f"file:{args.image}", "--record", "/dev/null", "--quiet",
+                "--cascade", bad], f"face cascade {bad}: not an OpenCV cascade")
     expect([args.host, "--config", args.work], "it is a directory")
     expect([args.host, "--bogus"], "unknown argument '--bogus'")
     expect([args.host], "--listen is required")

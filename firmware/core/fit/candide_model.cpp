@@ -1,5 +1,6 @@
 #include "fit/candide_model.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -283,6 +284,27 @@ std::vector<LandmarkVertex> parseLandmarkMap(const CandideModel& model, std::str
     throw std::runtime_error(std::string(sourceName) + ": fewer than 6 landmarks mapped");
   }
   return map;
+}
+
+void checkLandmarkMapCoversAus(const AuBasis& aus, const std::vector<LandmarkVertex>& map,
+                               std::string_view sourceName) {
+  auto norm2 = [](const Vec3f& d) { return d.x * d.x + d.y * d.y + d.z * d.z; };
+  for (std::size_t a = 0; a < kAuCount; ++a) {
+    const std::vector<Vec3f>& field = aus.au[a];
+    float largest = 0;
+    for (const Vec3f& d : field) largest = std::max(largest, norm2(d));
+    int seen = 0;
+    for (const LandmarkVertex& lv : map) {
+      const auto v = std::size_t(lv.vertex);
+      if (v < field.size() && largest > 0 && norm2(field[v]) >= 0.01f * largest) ++seen;
+    }
+    if (seen < 2) {
+      throw std::runtime_error(std::string(sourceName) + ": the landmarks mapped cannot show AU " +
+                               std::string(kAuNames[a]) + " (it moves " + std::to_string(seen) +
+                               " of the " + std::to_string(map.size()) +
+                               " mapped vertices; 2 needed): is the file complete?");
+    }
+  }
 }
 
 std::string readTextFile(const std::string& path) {

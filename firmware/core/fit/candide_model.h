@@ -64,6 +64,13 @@ inline constexpr int kLandmarkCount = 68;
 std::vector<LandmarkVertex> parseLandmarkMap(const CandideModel& model, std::string_view text,
                                              std::string_view sourceName);
 
+// What the fit needs of a landmark map: every AU must move at least two of
+// the mapped vertices by a tenth of its largest displacement or more, or it
+// could not be fitted (a map cut short, a map for another model). Throws
+// std::runtime_error naming the file and the first AU it leaves blind.
+void checkLandmarkMapCoversAus(const AuBasis& aus, const std::vector<LandmarkVertex>& map,
+                               std::string_view sourceName);
+
 // Reads a whole file; throws with the path on failure.
 std::string readTextFile(const std::string& path);
 

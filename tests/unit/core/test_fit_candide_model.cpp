@@ -126,5 +126,26 @@ TEST(CandideParse, RejectsBadMappings) {
   EXPECT_THROW(readTextFile("/no/such/file"), std::runtime_error);
 }
 
+TEST(CandideParse, ALandmarkMapCutShortIsRefusedNamingTheAuItLeavesBlind) {
+  const CandideModel m = parseCandide(readTextFile(kConfig + "candide3.wfm"), "c");
+  const AuBasis aus = buildAuBasis(m, readTextFile(kConfig + "candide3_aus.txt"), "aus");
+  const std::string text = readTextFile(kConfig + "candide3_landmarks.txt");
+  EXPECT_NO_THROW(checkLandmarkMapCoversAus(aus, parseLandmarkMap(m, text, "lm"), "lm"));
+  // Half the file, as a cut copy leaves it: the jaw and the brows, no eyes
+  // or mouth. It parses, but the fit could not see the eyes close.
+  const std::string half = text.substr(0, text.size() / 2);
+  const auto cut = parseLandmarkMap(m, half.substr(0, half.rfind('\n') + 1), "lm");
+  EXPECT_LT(cut.size(), 30u);
+  try {
+    checkLandmarkMapCoversAus(aus, cut, "candide3_landmarks.txt");
+    FAIL() << "a map without the eyes and mouth was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  "candide3_landmarks.txt: the landmarks mapped cannot show AU ", 0),
+              0u)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mien::fit

@@ -3,6 +3,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -122,6 +123,14 @@ std::vector<float> readAccessor(const tinygltf::Model& m, int index, int comps,
       const std::size_t k = std::size_t(idx[i]);
       if (k >= a.count) fail(source, "sparse accessor index out of range");
       for (int c = 0; c < comps; ++c) out[k * comps + c] = vals[i * comps + c];
+    }
+  }
+  // NaN or infinite geometry draws nothing and says nothing: refuse it here.
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!std::isfinite(out[i])) {
+      fail(source, "accessor " + std::to_string(index) + " (" + a.name + ") holds " +
+                       (std::isnan(out[i]) ? "NaN" : "an infinite value") + " at element " +
+                       std::to_string(i / std::size_t(comps)));
     }
   }
   return out;
@@ -363,7 +372,11 @@ Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_v
   }
   if (!ok) {
     std::string e = err.empty() ? "not a glTF file" : err;
-    e.erase(std::remove(e.begin(), e.end(), '\n'), e.end());
+    // The loader's message may quote the file: keep it one printable line.
+    for (char& c : e) {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = ' ';
+    }
+    if (e.size() > 160) e = e.substr(0, 157) + "...";
     fail(source, "not a valid glTF 2.0 file (" + e + ")");
   }
   Avatar avatar;

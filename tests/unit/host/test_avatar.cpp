@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "avatar/avatar.h"
@@ -159,14 +161,41 @@ TEST(Avatar, UndrivableAvatarIsRefused) {
   std::filesystem::remove(path);
 }
 
-void expectOneLineError(const std::string& path) {
+std::string expectOneLineError(const std::string& path) {
   try {
     loadAvatar(path);
-    FAIL() << path << " loaded";
+    ADD_FAILURE() << path << " loaded";
   } catch (const std::runtime_error& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    // Printable: no raw bytes of the file echoed to the terminal.
+    for (const char c : msg) {
+      EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f)
+          << msg;
+    }
+    return msg;
+  }
+  return "";
+}
+
+TEST(Avatar, NonFiniteGeometryIsRefusedNamingTheAccessor) {
+  for (const float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    for (const bool inTarget : {false, true}) {
+      Avatar a = smallAvatar({"jawOpen"});
+      if (inTarget) {
+        a.primitives[0].targetPositions[0][1].y = bad;
+      } else {
+        a.primitives[0].positions[2].x = bad;
+      }
+      const std::string path = tempPath("nan.glb");
+      saveAvatar(a, path);
+      const std::string msg = expectOneLineError(path);
+      EXPECT_NE(msg.find("accessor "), std::string::npos) << msg;
+      EXPECT_NE(msg.find(std::isnan(bad) ? "NaN" : "an infinite value"), std::string::npos) << msg;
+      std::filesystem::remove(path);
+    }
   }
 }
 
@@ -183,6 +212,8 @@ TEST(Avatar, BrokenFilesFailWithOneLine) {
       {"json.gltf", R"({"asset":{"version":"2.0"},"meshes":[]})"},
       {"badacc.gltf",
        R"({"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":7}}]}]})"},
+      {"binary.gltf",
+       std::string("{\"asset\":\x01\x02\xff\xfe\x1b[31m", 17) + bytes.substr(20, 200)},
   };
   for (const auto& [name, content] : broken) {
     SCOPED_TRACE(name);

@@ -129,6 +129,9 @@ int Host::run(const std::atomic<bool>& stop) {
       frame = replay_->next();
     } else {
       const link::PollStatus st = receiver_->poll(100, frame);
+      if (const std::string notice = receiver_->takeNotice(); !notice.empty()) {
+        std::fprintf(stderr, "mien-host: %s\n", notice.c_str());
+      }
       if (st == link::PollStatus::Error) {
         std::fprintf(stderr, "mien-host: %s\n", receiver_->lastError().c_str());
         exitCode = 1;

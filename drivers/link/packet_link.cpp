@@ -1,7 +1,10 @@
 #include "link/packet_link.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <thread>
+#include <utility>
 
 #include "link/serial.h"
 #include "wire/cobs.h"
@@ -42,19 +45,76 @@ class UdpPacketSender final : public PacketSender {
   std::array<uint8_t, wire::kPacketSize> packet_{};
 };
 
+// The serial port of a link, reopened at its path with back-off when it
+// breaks (packet_link.h).
+class SerialLink {
+ public:
+  SerialLink(std::unique_ptr<SerialPort> port, std::string path, int baud)
+      : port_(std::move(port)), path_(std::move(path)), baud_(baud) {}
+
+  // The port, or null while it is lost (a reopen is tried when due).
+  SerialPort* port() {
+    if (port_) return port_.get();
+    const auto now = Clock::now();
+    if (now < nextTry_) return nullptr;
+    std::string error;
+    port_ = SerialPort::open(path_, baud_, error);
+    if (!port_) {
+      backoff_ = std::min(backoff_ * 2, kMaxBackoff);
+      nextTry_ = now + backoff_;
+      error_ = "serial " + path_ + " lost, reopening: " + error;
+      return nullptr;
+    }
+    notice_ = "serial " + path_ + " reopened";
+    return port_.get();
+  }
+  // The port broke: close it and reopen later.
+  void lost() {
+    error_ = port_->lastError();
+    notice_ = "serial " + path_ + " lost (" + error_ + "); reopening with back-off";
+    port_.reset();
+    backoff_ = kFirstBackoff;
+    nextTry_ = Clock::now() + backoff_;
+  }
+  // How long until the next reopen is due (0 when the port is open).
+  int msUntilRetry() const {
+    if (port_) return 0;
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(nextTry_ - Clock::now()).count();
+    return left > 0 ? int(left) : 0;
+  }
+  const std::string& error() const { return port_ ? port_->lastError() : error_; }
+  std::string takeNotice() { return std::exchange(notice_, {}); }
+
+ private:
+  static constexpr std::chrono::milliseconds kFirstBackoff{250};
+  static constexpr std::chrono::milliseconds kMaxBackoff{5000};
+  std::unique_ptr<SerialPort> port_;
+  std::string path_;
+  int baud_;
+  std::chrono::milliseconds backoff_ = kFirstBackoff;
+  Clock::time_point nextTry_;
+  std::string error_, notice_;
+};
+
 class SerialPacketSender final : public PacketSender {
  public:
-  explicit SerialPacketSender(std::unique_ptr<SerialPort> port) : port_(std::move(port)) {}
+  explicit SerialPacketSender(SerialLink link) : link_(std::move(link)) {}
   bool send(const AuFrame& frame) override {
+    SerialPort* port = link_.port();
+    if (!port) return false;
     wire::encodePacket(frame, packet_);
     frame_[0] = wire::kCobsDelimiter;
     const std::size_t n = wire::cobsEncode(packet_, std::span(frame_).subspan(1));
-    return port_->write(std::span(frame_).first(1 + n), kSerialWriteTimeoutMs);
+    if (port->write(std::span(frame_).first(1 + n), kSerialWriteTimeoutMs)) return true;
+    if (port->broken()) link_.lost();
+    return false;
   }
-  const std::string& lastError() const override { return port_->lastError(); }
+  const std::string& lastError() const override { return link_.error(); }
+  std::string takeNotice() override { return link_.takeNotice(); }
 
  private:
-  std::unique_ptr<SerialPort> port_;
+  SerialLink link_;
   std::array<uint8_t, wire::kPacketSize> packet_{};
   std::array<uint8_t, kSerialFrameSize> frame_{};
 };
@@ -100,8 +160,8 @@ class UdpPacketReceiver final : public PacketReceiver {
 
 class SerialPacketReceiver final : public PacketReceiver {
  public:
-  explicit SerialPacketReceiver(std::unique_ptr<SerialPort> port)
-      : port_(std::move(port)), deframer_(kMaxSerialFrame) {}
+  explicit SerialPacketReceiver(SerialLink link)
+      : link_(std::move(link)), deframer_(kMaxSerialFrame) {}
 
   PollStatus poll(int timeoutMs, AuFrame& out, ReceiveInfo* info) override {
     const bool forever = timeoutMs < 0;
@@ -117,20 +177,34 @@ class SerialPacketReceiver final : public PacketReceiver {
         }
       }
       const int wait = remainingMs(forever, deadline);
-      const long n = port_->read(buffer_, wait);
-      if (n < 0) return PollStatus::Error;
+      SerialPort* port = link_.port();
+      if (!port) {
+        // Lost: wait for the next reopen, within this poll's time.
+        const int retry = link_.msUntilRetry();
+        const int nap = wait < 0 ? retry : std::min(wait, retry);
+        std::this_thread::sleep_for(std::chrono::milliseconds(std::max(nap, 1)));
+        if (remainingMs(forever, deadline) == 0) return PollStatus::Timeout;
+        continue;
+      }
+      const long n = port->read(buffer_, wait);
+      if (n < 0) {
+        if (!port->broken()) return PollStatus::Error;
+        link_.lost();
+        continue;
+      }
       readAt_ = 0;
       readEnd_ = std::size_t(n);
       if (n == 0 && remainingMs(forever, deadline) == 0) return PollStatus::Timeout;
     }
   }
-  const std::string& lastError() const override { return port_->lastError(); }
+  const std::string& lastError() const override { return link_.error(); }
+  std::string takeNotice() override { return link_.takeNotice(); }
   const wire::CobsDeframer::Counters* framingCounters() const override {
     return &deframer_.counters();
   }
 
  private:
-  std::unique_ptr<SerialPort> port_;
+  SerialLink link_;
   wire::CobsDeframer deframer_;
   std::array<uint8_t, 4096> buffer_{};
   std::size_t readAt_ = 0;
@@ -169,7 +243,9 @@ std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string
     return udp ? std::make_unique<UdpPacketSender>(std::move(udp)) : nullptr;
   }
   auto port = SerialPort::open(spec.device, spec.baud, error);
-  return port ? std::make_unique<SerialPacketSender>(std::move(port)) : nullptr;
+  return port ? std::make_unique<SerialPacketSender>(
+                    SerialLink(std::move(port), spec.device, spec.baud))
+              : nullptr;
 }
 
 std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::string& error) {
@@ -178,7 +254,9 @@ std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::st
     return udp ? std::make_unique<UdpPacketReceiver>(std::move(udp)) : nullptr;
   }
   auto port = SerialPort::open(spec.device, spec.baud, error);
-  return port ? std::make_unique<SerialPacketReceiver>(std::move(port)) : nullptr;
+  return port ? std::make_unique<SerialPacketReceiver>(
+                    SerialLink(std::move(port), spec.device, spec.baud))
+              : nullptr;
 }
 
 }  // namespace mien::link

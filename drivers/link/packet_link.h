@@ -24,8 +24,16 @@ class PacketSender {
   // Encodes and sends one frame; false when the link refused it (lastError()).
   virtual bool send(const AuFrame& frame) = 0;
   virtual const std::string& lastError() const = 0;
+  // A line about the link's state since the last call ("serial /dev/ttyUSB0
+  // lost: ...; reopening", "... reopened"), or empty.
+  virtual std::string takeNotice() { return {}; }
 };
 
+// A serial link that goes away (an adapter unplugged, a closed pty) is
+// reopened at its path with back-off, as a camera is: after 250 ms, doubling
+// to 5 s. Meanwhile the sender refuses frames (send() false: the caller
+// counts them unsent) and the receiver reports timeouts. UDP has no such
+// state.
 std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string& error);
 
 enum class PollStatus {
@@ -49,6 +57,8 @@ class PacketReceiver {
   // counted and skipped, never delivered.
   virtual PollStatus poll(int timeoutMs, AuFrame& out, ReceiveInfo* info = nullptr) = 0;
   virtual const std::string& lastError() const = 0;
+  // As PacketSender::takeNotice.
+  virtual std::string takeNotice() { return {}; }
 
   // Per-device sequence tracking, keyed by device id.
   const std::map<uint16_t, wire::StreamStats>& streams() const { return streams_; }

@@ -119,6 +119,7 @@ bool SerialPort::write(std::span<const uint8_t> bytes, int timeoutMs) {
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
       lastError_ = "serial write to " + path_ + " failed: " + std::strerror(errno);
+      broken_ = true;
       return false;
     }
     pollfd p{fd_, POLLOUT, 0};
@@ -129,6 +130,12 @@ bool SerialPort::write(std::span<const uint8_t> bytes, int timeoutMs) {
     }
     if (rc < 0 && errno != EINTR) {
       lastError_ = "serial poll on " + path_ + " failed: " + std::strerror(errno);
+      broken_ = true;
+      return false;
+    }
+    if (rc > 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL))) {
+      lastError_ = "serial device " + path_ + " hung up";
+      broken_ = true;
       return false;
     }
   }
@@ -143,21 +150,25 @@ long SerialPort::read(std::span<uint8_t> buffer, int timeoutMs) {
   } while (rc < 0 && errno == EINTR);
   if (rc < 0) {
     lastError_ = "serial poll on " + path_ + " failed: " + std::strerror(errno);
+    broken_ = true;
     return -1;
   }
   if (rc == 0) return 0;
   if (p.revents & (POLLERR | POLLNVAL)) {
     lastError_ = "serial device " + path_ + " reported an error";
+    broken_ = true;
     return -1;
   }
   const ssize_t n = ::read(fd_, buffer.data(), buffer.size());
   if (n < 0) {
     if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return 0;
     lastError_ = "serial read from " + path_ + " failed: " + std::strerror(errno);
+    broken_ = true;
     return -1;
   }
   if (n == 0 && (p.revents & POLLHUP)) {
     lastError_ = "serial device " + path_ + " hung up";
+    broken_ = true;
     return -1;
   }
   return long(n);

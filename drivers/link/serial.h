@@ -34,12 +34,16 @@ class SerialPort {
 
   const std::string& path() const { return path_; }
   const std::string& lastError() const { return lastError_; }
+  // True after an error that a retry on this descriptor cannot mend (the
+  // device hung up or went away), as opposed to a write that timed out.
+  bool broken() const { return broken_; }
 
  private:
   SerialPort(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
   int fd_;
   std::string path_;
   std::string lastError_;
+  bool broken_ = false;
 };
 
 }  // namespace mien::link

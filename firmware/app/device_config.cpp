@@ -50,7 +50,9 @@ const char* const kDeviceUsage =
     "  --leds MODE         gpio (the [leds] map of the config), console (print changes) or off\n"
     "  --stats [N]         print frame, stage-time, detector and link statistics at exit\n"
     "                      (and every N seconds)\n"
-    "  --quiet             no summary on stderr\n";
+    "  --quiet             no summary on stderr\n"
+    "exit status: 0 when every frame was sent (and recorded), 1 on an error, 2 on a bad\n"
+    "argument, 3 when the run ended with frames the link did not take\n";
 
 namespace {
 

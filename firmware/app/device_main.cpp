@@ -184,6 +184,7 @@ int main(int argc, char** argv) {
   mien::host::Recorder recorder;
   if (!cfg.record.empty() && !recorder.open(cfg.record, error)) return fail(error);
   bool recordFailed = false;
+  std::string lastSendError;
   Leds leds;
   if (!openLeds(cfg, leds, error)) return fail(error);
 
@@ -208,7 +209,14 @@ int main(int argc, char** argv) {
     const int64_t t = nowUs();
     const bool ok = !sender || sender->send(out);
     stats.sendUs.add(nowUs() - t);
-    if (!ok) ++stats.linkErrors;
+    if (!ok) {
+      ++stats.linkErrors;
+      lastSendError = sender->lastError();
+    }
+    if (sender) {
+      const std::string notice = sender->takeNotice();
+      if (!notice.empty()) std::fprintf(stderr, "mien-device: %s\n", notice.c_str());
+    }
     ledIn.streaming = sender && ok;
     if (!cfg.record.empty() && !recordFailed && !recorder.write(out)) {
       std::fprintf(stderr, "mien-device: %s\n", recorder.lastError().c_str());
@@ -295,5 +303,12 @@ int main(int argc, char** argv) {
   sync();
   if (!cfg.quiet) mien::printSummary(stats, sequence, gStop && !recordFailed);
   if (cfg.stats) mien::printStats(stats, double(nowUs() - start) / 1e6, true);
-  return recordFailed ? 1 : 0;
+  if (recordFailed) return 1;
+  if (stats.linkErrors > 0) {
+    // Said even with --quiet: the stream has holes.
+    std::fprintf(stderr, "mien-device: %llu of %u frames were not sent (last: %s)\n",
+                 (unsigned long long)stats.linkErrors, sequence, lastSendError.c_str());
+    return 3;
+  }
+  return 0;
 }

@@ -8,8 +8,11 @@
 
 #include <array>
 #include <cerrno>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <memory>
 #include <random>
 #include <set>
 #include <thread>
@@ -230,6 +233,94 @@ TEST(LinkSerial, EveryGoodFrameSurvivesAMegabyteOfNoise) {
   // Noise that happens to form COBS frames fails to decode: counted, not delivered.
   EXPECT_GT(rx->linkCounters().decodeFailureCount(), 0u);
   EXPECT_EQ(rx->linkCounters().received, rx->linkCounters().decodeFailureCount() + kFrames + 1);
+}
+
+// A serial device that goes away and comes back at the same path: a symlink
+// to one pty, whose master is then closed (the slave hangs up, as an
+// unplugged USB adapter does), then pointed at a new pty.
+class MovingTty {
+ public:
+  MovingTty() {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("mien_serial_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    path_ = (dir_ / "tty").string();
+    plugIn();
+  }
+  ~MovingTty() { std::filesystem::remove_all(dir_); }
+  bool ok() const { return pty_ && pty_->ok(); }
+  void unplug() { pty_.reset(); }
+  void plugIn() {
+    pty_ = std::make_unique<Pty>();
+    std::filesystem::remove(path_);
+    if (pty_->ok()) std::filesystem::create_symlink(pty_->slavePath(), path_);
+  }
+  Pty& pty() { return *pty_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::string path_;
+  std::unique_ptr<Pty> pty_;
+};
+
+// Retries `step` every 20 ms until it says done (a bound so that a bug fails
+// instead of hanging; no timing is asserted).
+template <typename F>
+bool within3s(F&& step) {
+  for (int i = 0; i < 150; ++i) {
+    if (step()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST(LinkSerial, ASenderReopensALostPortWithBackOff) {
+  MovingTty tty;
+  if (!tty.ok()) GTEST_SKIP() << "openpty failed";
+  std::string error;
+  auto tx = makePacketSender(
+      *parseLinkSpec("serial:" + tty.path() + "@115200", LinkRole::Sender, error), error);
+  ASSERT_TRUE(tx) << error;
+  ASSERT_TRUE(tx->send(frame(0))) << tx->lastError();
+  tty.unplug();
+  EXPECT_FALSE(tx->send(frame(1)));
+  EXPECT_NE(tx->takeNotice().find("lost"), std::string::npos);
+  EXPECT_FALSE(tx->send(frame(2)));  // still gone: refused, not a crash
+  tty.plugIn();
+  uint32_t seq = 3;
+  ASSERT_TRUE(within3s([&] { return tx->send(frame(seq++)); })) << tx->lastError();
+  EXPECT_NE(tx->takeNotice().find("reopened"), std::string::npos);
+  // The frame reached the new device.
+  pollfd p{tty.pty().master(), POLLIN, 0};
+  ASSERT_EQ(::poll(&p, 1, 2000), 1);
+  std::array<uint8_t, 256> buf{};
+  EXPECT_GT(::read(tty.pty().master(), buf.data(), buf.size()), 0);
+}
+
+TEST(LinkSerial, AReceiverReopensALostPortAndGoesOnReceiving) {
+  MovingTty tty;
+  if (!tty.ok()) GTEST_SKIP() << "openpty failed";
+  std::string error;
+  auto rx = makePacketReceiver(
+      *parseLinkSpec("serial:" + tty.path() + "@115200", LinkRole::Receiver, error), error);
+  ASSERT_TRUE(rx) << error;
+  AuFrame got;
+  ASSERT_TRUE(tty.pty().writeAll(serialFrame(frame(0))));
+  ASSERT_EQ(rx->poll(2000, got), PollStatus::Frame);
+  tty.unplug();
+  // Lost: polls time out (the host keeps running), and say so once.
+  EXPECT_EQ(rx->poll(100, got), PollStatus::Timeout);
+  EXPECT_NE(rx->takeNotice().find("lost"), std::string::npos);
+  tty.plugIn();
+  ASSERT_TRUE(within3s([&] {
+    if (!tty.pty().writeAll(serialFrame(frame(7)))) return false;
+    return rx->poll(50, got) == PollStatus::Frame;
+  }));
+  EXPECT_EQ(got.sequence, 7u);
+  EXPECT_NE(rx->takeNotice().find("reopened"), std::string::npos);
 }
 
 }  // namespace

@@ -1,4 +1,8 @@
 # Everything that touches a device or a socket.
+#
+# First what needs no package but toml++ (the parsers of outside input and
+# the links): core-only builds take these too when toml++ is there, so that
+# the fuzz build fuzzes the device config and the emulated camera's scripts.
 
 # mien::link — UDP and serial transports for wire packets.
 file(GLOB link_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/link/*.cpp)
@@ -6,6 +10,31 @@ add_library(mien_link STATIC ${link_sources})
 add_library(mien::link ALIAS mien_link)
 target_include_directories(mien_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_link PUBLIC mien::core)
+
+# mien::config — the strict TOML reading mien-device and mien-host share
+# (config/toml_table.h: unknown keys refused, one-line ConfigError).
+find_package(tomlplusplus REQUIRED)
+add_library(mien_config STATIC config/args.cpp config/toml_table.cpp)
+add_library(mien::config ALIAS mien_config)
+target_include_directories(mien_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_config PUBLIC tomlplusplus::tomlplusplus)
+
+# mien::synth_script — the emulated camera's script format (std + toml++).
+add_library(mien_synth_script STATIC camera/synth_script.cpp)
+add_library(mien::synth_script ALIAS mien_synth_script)
+target_include_directories(mien_synth_script PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_synth_script PUBLIC mien::core PRIVATE tomlplusplus::tomlplusplus)
+
+# mien::leds — the status LEDs' signals, patterns and the console and fake
+# indicators (std only); mien::gpio adds libgpiod's lines.
+add_library(mien_leds STATIC gpio/status_leds.cpp)
+add_library(mien::leds ALIAS mien_leds)
+target_include_directories(mien_leds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_leds PUBLIC mien::core)
+
+if(MIEN_CORE_ONLY)
+  return()
+endif()
 
 # mien::camera — frame sources (file/replay, V4L2, libcamera, and synth: read
 # from mien-synth-clip --stream, so that no GL library comes with them).
@@ -33,27 +62,17 @@ target_compile_definitions(mien_camera PRIVATE
 # renderer (DESIGN: the renderer is its own library, so this pulls in no
 # host) from a TOML script (toml++); mien-synth-clip and the tests link it,
 # mien-device does not.
-find_package(tomlplusplus REQUIRED)
-add_library(mien_synth STATIC camera/synth_source.cpp camera/synth_script.cpp)
+add_library(mien_synth STATIC camera/synth_source.cpp)
 add_library(mien::synth ALIAS mien_synth)
 target_include_directories(mien_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_synth PUBLIC mien::camera mien::core
+target_link_libraries(mien_synth PUBLIC mien::camera mien::synth_script mien::core
   PRIVATE mien::render tomlplusplus::tomlplusplus ${OpenCV_LIBS})
 target_include_directories(mien_synth PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(mien_synth PRIVATE
   MIEN_DEFAULT_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/config/scripts")
 
-# mien::config — the strict TOML reading mien-device and mien-host share
-# (config/toml_table.h: unknown keys refused, one-line ConfigError).
-find_package(tomlplusplus REQUIRED)
-add_library(mien_config STATIC config/args.cpp config/toml_table.cpp)
-add_library(mien::config ALIAS mien_config)
-target_include_directories(mien_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_config PUBLIC tomlplusplus::tomlplusplus)
-
-# mien::gpio — status LEDs (libgpiod 1.6 lines, console, fake).
-file(GLOB gpio_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpio/*.cpp)
-add_library(mien_gpio STATIC ${gpio_sources})
+# mien::gpio — status LEDs on libgpiod 1.6 lines (the rest is mien::leds).
+add_library(mien_gpio STATIC gpio/gpiod_indicator.cpp)
 add_library(mien::gpio ALIAS mien_gpio)
 target_include_directories(mien_gpio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_gpio PUBLIC mien::core PRIVATE PkgConfig::LIBGPIOD)
+target_link_libraries(mien_gpio PUBLIC mien::leds mien::core PRIVATE PkgConfig::LIBGPIOD)

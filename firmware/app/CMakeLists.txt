@@ -1,3 +1,19 @@
+# mien-device's settings (config file and flags, device_config.h): std,
+# toml++ and the links' spec parser only, so that core-only builds with toml++
+# take it too and the fuzz build fuzzes it (tests/fuzz/fuzz_device_config.cpp).
+set(MIEN_LANDMARK_MODEL_FILE "${PROJECT_BINARY_DIR}/models/landmarks68.mien"
+  CACHE INTERNAL "The converted landmark model in the build tree")
+add_library(mien_device_config STATIC device_config.cpp)
+add_library(mien::device_config ALIAS mien_device_config)
+target_include_directories(mien_device_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mien_device_config PUBLIC mien::core mien::config mien::link mien::leds)
+target_compile_definitions(mien_device_config PUBLIC
+  MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MIEN_DEFAULT_LANDMARK_MODEL="${MIEN_LANDMARK_MODEL_FILE}")
+if(MIEN_CORE_ONLY)
+  return()
+endif()
+
 # The float reference stages (dlib's landmarks, the Ceres fits): one library,
 # linked by the tools and tests that compare with them, and by mien-device's
 # --landmarks dlib / --fit reference unless MIEN_DEVICE_REFERENCE is OFF.
@@ -20,12 +36,11 @@ add_library(mien_device_lib STATIC
   device_pipeline.cpp
   face_detector.cpp
   huge_page_memory.cpp
-  device_config.cpp
   device_stats.cpp)
 add_library(mien::device_lib ALIAS mien_device_lib)
 target_include_directories(mien_device_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_device_lib PUBLIC mien::core mien::camera mien::gpio mien::link
-  mien::config mien::recorder Threads::Threads PRIVATE ${OpenCV_LIBS})
+target_link_libraries(mien_device_lib PUBLIC mien::device_config mien::core mien::camera mien::gpio
+  mien::link mien::config mien::recorder Threads::Threads PRIVATE ${OpenCV_LIBS})
 target_include_directories(mien_device_lib PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(MIEN_DEVICE_REFERENCE)
   target_link_libraries(mien_device_lib PUBLIC mien::reference)
@@ -33,13 +48,9 @@ if(MIEN_DEVICE_REFERENCE)
 else()
   target_compile_definitions(mien_device_lib PRIVATE MIEN_HAVE_REFERENCE=0)
 endif()
-target_compile_definitions(mien_device_lib PUBLIC MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
-# The fixed-point tracker's model, converted from dlib's file at build time by
-# tools/ (target mien_landmark_model); building the app builds it.
-set(MIEN_LANDMARK_MODEL_FILE "${PROJECT_BINARY_DIR}/models/landmarks68.mien"
-  CACHE INTERNAL "The converted landmark model in the build tree")
-target_compile_definitions(mien_device_lib PUBLIC
-  MIEN_DEFAULT_LANDMARK_MODEL="${MIEN_LANDMARK_MODEL_FILE}")
+# The fixed-point tracker's model (MIEN_DEFAULT_LANDMARK_MODEL, above), converted
+# from dlib's file at build time by tools/ (target mien_landmark_model);
+# building the app builds it.
 add_dependencies(mien_device_lib mien_landmark_model)
 
 add_executable(mien-device device_main.cpp)

@@ -6,8 +6,9 @@ file(GLOB fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 set(MIEN_FUZZ_SECONDS 20 CACHE STRING "Seconds of fuzzing per target in the fuzz test")
 # Fuzzers of parsers outside the core name their library here; builds
 # without it (MIEN_CORE_ONLY: the fuzz preset) skip them.
-set(fuzz_libs_script mien::synth)
+set(fuzz_libs_script mien::synth_script)
 set(fuzz_libs_recording mien::replay)
+set(fuzz_libs_device_config mien::device_config)
 foreach(src IN LISTS fuzzers)
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^fuzz_" "" short ${name})

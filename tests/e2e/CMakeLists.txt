@@ -68,3 +68,26 @@ add_test(NAME e2e.synth_udp
     --synth-clip $<TARGET_FILE:mien-synth-clip> --scripts ${PROJECT_SOURCE_DIR}/config/scripts
     --fit reference --work ${CMAKE_CURRENT_BINARY_DIR}/synth_udp)
 set_tests_properties(e2e.synth_udp PROPERTIES LABELS "e2e" TIMEOUT 900)
+
+# Soak (tests/e2e/test_soak.py): device -> host over UDP through a relay that
+# drops 1 % and reorders 1 %; memory and descriptors must stay flat. 20 s in
+# the default suite; the 10-minute run is opt-in:
+#   ctest --test-dir build/release -L soak
+foreach(run IN ITEMS short long)
+  if(run STREQUAL "short")
+    set(seconds 20)
+    set(label e2e)
+    set(name e2e.soak_short)
+  else()
+    set(seconds 600)
+    set(label soak)
+    set(name soak.udp_10min)
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_soak.py
+      --device $<TARGET_FILE:mien-device> --host $<TARGET_FILE:mien-host>
+      --image ${PROJECT_SOURCE_DIR}/config/samples/astronaut.png --seconds ${seconds}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  math(EXPR limit "${seconds} * 2 + 120")
+  set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT ${limit})
+endforeach()

@@ -157,6 +157,8 @@ class FileSource : public FrameSource {
 
   bool decode(std::string& error) {
     cv::Mat img;
+    // One image repeated is decoded once (no file read per frame).
+    if (images_.size() == 1 && !grey_.empty()) return true;
     if (!images_.empty()) {
       // An image that cannot be decoded is skipped with one warning naming
       // it; a folder with none that can, or a single bad image, is an error.

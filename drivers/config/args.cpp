@@ -75,7 +75,7 @@ bool Args::nextIsNumber() const {
 }
 
 void Args::fail(const std::string& msg) const {
-  throw ConfigError(msg + "\n(run " + program_ + " --help for usage)");
+  throw ConfigError(msg, "(run " + program_ + " --help for usage)");
 }
 
 std::string Args::find(int argc, const char* const* argv, const std::string& name) {

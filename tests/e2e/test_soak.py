@@ -10,8 +10,8 @@ Checks:
   - the host got every frame the relay passed on (dropped ones excepted);
   - neither side's RSS grows: the median of the last quarter of the run is
     within 2 MiB of the median of the second quarter (the first is warm-up);
-  - neither side's descriptor count grows: the most open in the last quarter
-    is at most the most open in the second.
+  - neither side's descriptor count grows: the fewest open in the last
+    quarter is at most the most open in the second.
 
 --seconds 600 is the opt-in soak (CTest label "soak"); the default suite
 runs --seconds 20 (label "e2e")."""
@@ -164,9 +164,9 @@ def main():
                         "rss_growth_kib": g, "fds": sorted(set(fds[q:]))}
         if g > 2048:
             errors.append(f"{name} RSS grew by {g} KiB over the run")
-        # A file opened for a moment (an image being read) is not a leak; a
-        # count that keeps rising is.
-        if fds[-q:] and fds[q:2 * q] and max(fds[-q:]) > max(fds[q:2 * q]):
+        # A file open for a moment (an image being read) is not a leak; a
+        # count that stays above all it was earlier is.
+        if fds[-q:] and fds[q:2 * q] and min(fds[-q:]) > max(fds[q:2 * q]):
             errors.append(f"{name} descriptors grew: {fds[q:2 * q]} -> {fds[-q:]}")
     print(f"{args.seconds:.0f} s, {frames} frames; relay: {counts}")
     print(f"host recorded {len(got)} frames; memory and descriptors: {json.dumps(report)}")

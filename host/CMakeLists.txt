@@ -1,16 +1,9 @@
 # mien-host: its settings (host_config), the run (host_run: receiver or
-# replay -> recorder, forwarders, avatar), the recorder and the stream reports.
-# mien::recorder — JSON-lines recordings written (std and the core only: the
-# device records with it too).
-add_library(mien_recorder STATIC record/recorder.cpp)
-add_library(mien::recorder ALIAS mien_recorder)
-target_include_directories(mien_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_recorder PUBLIC mien::core)
-
+# replay -> recorder, forwarders, avatar) and the stream reports.
 add_library(mien_host_lib STATIC host_config.cpp host_run.cpp receive/stream_report.cpp)
 add_library(mien::host_lib ALIAS mien_host_lib)
 target_include_directories(mien_host_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config mien::recorder)
+target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config)
 
 # mien::rig — AUs to the 16 blendshape weights and the 52 ARKit names (std only).
 add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp)

@@ -16,10 +16,10 @@
 #include "link/link_spec.h"
 #include "link/packet_link.h"
 #include "receive/stream_report.h"
-#include "record/recorder.h"
 #include "render/avatar_output.h"
 #include "replay/replay_source.h"
 #include "rig/arkit_map.h"
+#include "wire/recorder.h"
 
 namespace mien::host {
 
@@ -46,7 +46,7 @@ class Host {
   std::optional<link::LinkSpec> spec_;
   std::unique_ptr<link::PacketReceiver> receiver_;
   std::unique_ptr<replay::ReplaySource> replay_;
-  Recorder recorder_;
+  wire::Recorder recorder_;
   std::optional<rig::ArkitMap> arkit_;
   std::optional<forward::OsfFaceModel> osfModel_;
   std::vector<std::unique_ptr<forward::Forwarder>> forwarders_;

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <string_view>
 
 namespace mien::config {
 
@@ -13,21 +12,10 @@ toml::table parseToml(const std::string& text, const std::string& origin) {
     return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    // toml++ quotes what it saw, which may be any byte: keep the line printable.
-    std::string what;
-    for (const char c : std::string_view(e.description())) {
-      const auto u = static_cast<unsigned char>(c);
-      if (u >= 0x20 && u < 0x7f) {
-        what += c;
-      } else {
-        static constexpr char kHex[] = "0123456789abcdef";
-        what += "\\x";
-        what += kHex[u >> 4];
-        what += kHex[u & 15];
-      }
-    }
+    // toml++ quotes what it saw, which may be any byte: ConfigError keeps
+    // the line printable.
     throw ConfigError(origin + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-                      ": " + what);
+                      ": " + std::string(e.description()));
   }
 }
 

@@ -40,7 +40,7 @@ add_library(mien_device_lib STATIC
 add_library(mien::device_lib ALIAS mien_device_lib)
 target_include_directories(mien_device_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_device_lib PUBLIC mien::device_config mien::core mien::camera mien::gpio
-  mien::link mien::config mien::recorder Threads::Threads PRIVATE ${OpenCV_LIBS})
+  mien::link mien::config Threads::Threads PRIVATE ${OpenCV_LIBS})
 target_include_directories(mien_device_lib PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(MIEN_DEVICE_REFERENCE)
   target_link_libraries(mien_device_lib PUBLIC mien::reference)

@@ -24,7 +24,7 @@
 #include "gpio/status_leds.h"
 #include "link/link_spec.h"
 #include "link/packet_link.h"
-#include "record/recorder.h"
+#include "wire/recorder.h"
 
 namespace {
 
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     if (!sender) return fail(error);
   }
   // One flushed line per frame: a kill -9 loses nothing that was sent.
-  mien::host::Recorder recorder;
+  mien::wire::Recorder recorder;
   if (!cfg.record.empty() && !recorder.open(cfg.record, error)) return fail(error);
   bool recordFailed = false;
   std::string lastSendError;

@@ -1,15 +1,16 @@
 #pragma once
 // Writes frames as JSON lines (firmware/core/wire/recording.h), one flushed
 // line per frame so that nothing is lost when the program is stopped, even
-// by kill -9: mien-host's --record of what it received and mien-device's of
-// what it sent (std and the core only: the mien::recorder library).
+// by kill -9: mien-device's --record of what it sent and mien-host's of what
+// it received. Standard C I/O only; the line buffer is reused, so a frame
+// allocates nothing once the first line has been written.
 
 #include <cstdio>
 #include <string>
 
 #include "wire/au_frame.h"
 
-namespace mien::host {
+namespace mien::wire {
 
 class Recorder {
  public:
@@ -33,4 +34,4 @@ class Recorder {
   uint64_t written_ = 0;
 };
 
-}  // namespace mien::host
+}  // namespace mien::wire

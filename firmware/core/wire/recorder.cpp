@@ -1,11 +1,11 @@
-#include "record/recorder.h"
+#include "wire/recorder.h"
 
 #include <cerrno>
 #include <cstring>
 
 #include "wire/recording.h"
 
-namespace mien::host {
+namespace mien::wire {
 
 Recorder::~Recorder() {
   if (file_) std::fclose(file_);
@@ -24,7 +24,7 @@ bool Recorder::open(const std::string& path, std::string& error) {
 bool Recorder::write(const AuFrame& frame) {
   if (!file_) return false;
   line_.clear();
-  wire::appendJsonLine(frame, line_);
+  appendJsonLine(frame, line_);
   errno = 0;
   const bool ok =
       std::fwrite(line_.data(), 1, line_.size(), file_) == line_.size() && std::fflush(file_) == 0;
@@ -38,4 +38,4 @@ bool Recorder::write(const AuFrame& frame) {
   return ok;
 }
 
-}  // namespace mien::host
+}  // namespace mien::wire

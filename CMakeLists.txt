@@ -42,10 +42,15 @@ if(nlohmann_json_FOUND)
   add_subdirectory(host/replay)
 endif()
 # The other parsers of outside input (device config, emulated-camera
-# scripts) need toml++ only: core-only builds take them where it is found.
+# scripts, authenticated packets) need toml++ and libsodium only: core-only
+# builds take them where both are found.
 if(MIEN_CORE_ONLY)
   find_package(tomlplusplus QUIET)
-  if(tomlplusplus_FOUND)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(SODIUM QUIET libsodium)
+  endif()
+  if(tomlplusplus_FOUND AND SODIUM_FOUND)
     add_subdirectory(drivers)
     add_subdirectory(firmware/app)
   endif()

@@ -4,12 +4,15 @@
 # the links): core-only builds take these too when toml++ is there, so that
 # the fuzz build fuzzes the device config and the emulated camera's scripts.
 
-# mien::link — UDP and serial transports for wire packets.
+# mien::link — UDP and serial transports for wire packets, and their
+# optional authentication (libsodium's MAC: Debian's libsodium-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 file(GLOB link_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/link/*.cpp)
 add_library(mien_link STATIC ${link_sources})
 add_library(mien::link ALIAS mien_link)
 target_include_directories(mien_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_link PUBLIC mien::core)
+target_link_libraries(mien_link PUBLIC mien::core PRIVATE PkgConfig::SODIUM)
 
 # mien::config — the strict TOML reading mien-device and mien-host share
 # (config/toml_table.h: unknown keys refused, one-line ConfigError).
@@ -49,7 +52,6 @@ target_include_directories(mien_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
 # V4L2 needs only the kernel headers; MJPEG frames go through libjpeg(-turbo);
 # libcamera is Debian's 0.0.3 (pkg-config only, no CMake package).
 find_package(JPEG REQUIRED)
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
 target_link_libraries(mien_camera PRIVATE JPEG::JPEG PkgConfig::LIBCAMERA)

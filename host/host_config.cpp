@@ -13,6 +13,8 @@ const char* const kHostUsage =
     "usage: mien-host --listen LINK | --replay FILE [--record PATH] [options]\n"
     "  --config FILE       TOML settings (see config/mien-host.toml); flags override it\n"
     "  --listen LINK       udp:PORT, udp:BIND:PORT or serial:DEV[@BAUD]\n"
+    "  --key FILE          accept only packets authenticated with this pre-shared key\n"
+    "                      (mode 0600; mien-device --new-key FILE makes one)\n"
     "  --replay FILE       re-emit a recording (JSON lines) at its original timing\n"
     "  --speed S           replay speed factor, 0.001 to 1000 (default 1), or max: as fast as\n"
     "                      possible\n"
@@ -59,6 +61,7 @@ void apply(const toml::table& root, const std::string& origin, HostConfig& c) {
     config::Table t = top.sub("input");
     t.str("listen", c.listen);
     t.str("replay", c.replay);
+    t.str("key_file", c.keyFile);
     if (const toml::node* n = t.node("speed")) {
       if (n->is_string() && n->as_string()->get() == "max") {
         c.speed = 0;
@@ -155,6 +158,8 @@ HostConfig parseHostArgs(int argc, const char* const* argv) {
       input(c.listen);
     } else if (args.is("--replay")) {
       input(c.replay);
+    } else if (args.is("--key")) {
+      c.keyFile = args.value();
     } else if (args.is("--speed")) {
       const std::string v = args.value();
       if (v == "max") {

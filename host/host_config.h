@@ -18,9 +18,10 @@ namespace mien::host {
 struct HostConfig {
   std::string configFile;  // --config
   // [input]: exactly one of listen / replay.
-  std::string listen;  // udp:PORT, udp:BIND:PORT or serial:DEV[@BAUD]
-  std::string replay;  // a recording (JSON lines)
-  double speed = 1;    // replay speed factor; 0: as fast as possible ("max")
+  std::string listen;   // udp:PORT, udp:BIND:PORT or serial:DEV[@BAUD]
+  std::string replay;   // a recording (JSON lines)
+  std::string keyFile;  // input.key_file: authenticated packets only; "": plain
+  double speed = 1;     // replay speed factor; 0: as fast as possible ("max")
   // [record]
   std::string record;  // one JSON line per received frame; "": none
   // [render]

@@ -14,8 +14,15 @@ namespace mien::host {
 std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
   std::unique_ptr<Host> h(new Host(config));
   if (!config.listen.empty()) {
+    link::PacketKey key;
+    if (!config.keyFile.empty() && !link::loadPacketKey(config.keyFile, key, error)) {
+      return nullptr;
+    }
     h->spec_ = link::parseLinkSpec(config.listen, link::LinkRole::Receiver, error);
-    if (h->spec_) h->receiver_ = link::makePacketReceiver(*h->spec_, error);
+    if (h->spec_) {
+      h->receiver_ =
+          link::makePacketReceiver(*h->spec_, error, config.keyFile.empty() ? nullptr : &key);
+    }
     if (!h->receiver_) return nullptr;
   } else {
     h->replay_ = replay::ReplaySource::open(config.replay, error);

@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
 """Independent generator of the wire-protocol v1 test vectors.
 
-Uses only `struct` and `zlib`, not the C++ code, so the vectors in
-docs/wire-protocol.md and tests/unit/core/test_wire_packet.cpp check the
-codec against a second implementation of the layout.
+Uses only `struct`, `zlib`, `hmac` and `hashlib`, not the C++ code (nor
+libsodium), so the vectors in docs/wire-protocol.md,
+tests/unit/core/test_wire_packet.cpp and tests/unit/drivers/test_link_auth.cpp
+check the codec and the authenticated packets against a second
+implementation of the layout.
 
   tools/wire_vectors.py              print the vectors (markdown)
-  tools/wire_vectors.py --corpus DIR write fuzz seeds to DIR/packet, DIR/cobs
+  tools/wire_vectors.py --auth       print the authenticated vectors (markdown)
+  tools/wire_vectors.py --corpus DIR write fuzz seeds to DIR/packet, DIR/cobs, DIR/auth
 """
 import argparse
+import hashlib
+import hmac
 import os
 import random
 import struct
@@ -59,6 +64,18 @@ VECTORS = [
 ]
 
 
+# Authenticated packets (docs/wire-protocol.md): the packet, a u64 session id,
+# and the first 16 bytes of HMAC-SHA-512-256 (= HMAC-SHA-512 cut to 32 bytes,
+# libsodium's crypto_auth) of the 68 bytes before it.
+AUTH_KEY = bytes(range(32))
+AUTH_SESSION = 0x0123456789ABCDEF
+
+
+def auth_packet(p, key=AUTH_KEY, session=AUTH_SESSION):
+    signed = p + struct.pack("<Q", session)
+    return signed + hmac.new(key, signed, hashlib.sha512).digest()[:16]
+
+
 def hexstr(b):
     return " ".join(f"{x:02x}" for x in b)
 
@@ -101,6 +118,18 @@ def print_markdown():
             print(hexstr(p[i:i + 20]))
         print("```\n")
         print("Serial frame: `" + hexstr(serial_frame(p)) + "`\n")
+
+
+def print_auth_markdown():
+    print(f"Key (the file's text): `{AUTH_KEY.hex()}`; session id 0x{AUTH_SESSION:016x}\n")
+    for v in VECTORS:
+        a = auth_packet(packet(v))
+        print(f"### `{v['name']}`, authenticated\n")
+        print("```")
+        for i in range(0, len(a), 20):
+            print(hexstr(a[i:i + 20]))
+        print("```\n")
+        print(f"Tag: `{hexstr(a[68:])}`\n")
 
 
 def write(path, data):
@@ -153,13 +182,26 @@ def write_corpus(root):
     write(os.path.join(cb, "wiki_255.bin"), cobs_encode(bytes(range(0, 255))))
     write(os.path.join(cb, "bad_block.bin"), b"\x00\x05\x11\x22\x00")
 
+    au = os.path.join(root, "auth")
+    os.makedirs(au, exist_ok=True)
+    for name, p in packets.items():
+        write(os.path.join(au, f"{name}.bin"), auth_packet(p))
+    write(os.path.join(au, "plain.bin"), packets["neutral"])
+    bad = bytearray(auth_packet(packets["expressive"]))
+    bad[70] ^= 1
+    write(os.path.join(au, "bad_tag.bin"), bytes(bad))
+    write(os.path.join(au, "other_session.bin"), auth_packet(packets["expressive"], session=7))
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--corpus", help="write fuzz seed corpora under this directory")
+    ap.add_argument("--auth", action="store_true", help="the authenticated vectors")
     args = ap.parse_args()
     if args.corpus:
         write_corpus(args.corpus)
+    elif args.auth:
+        print_auth_markdown()
     else:
         print_markdown()
 

@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 constexpr std::size_t kMaxSerialFrame = 256;
 // Serial frames are 0x00, COBS bytes, 0x00: the leading delimiter ends any
 // noise before the frame, so the frame itself survives it.
-constexpr std::size_t kSerialFrameSize = 1 + wire::cobsEncodedSize(wire::kPacketSize);
+constexpr std::size_t kSerialFrameSize = 1 + wire::cobsEncodedSize(kAuthPacketSize);
 constexpr int kSerialWriteTimeoutMs = 100;
 
 // Milliseconds left until `deadline`, or -1 (forever) when there is none.
@@ -31,18 +31,37 @@ int remainingMs(bool forever, Clock::time_point deadline) {
   return left > 0 ? int(left) : 0;
 }
 
+// A frame's bytes on a link: the plain packet, or with a key the
+// authenticated one (packet_auth.h).
+class PacketEncoder {
+ public:
+  explicit PacketEncoder(const PacketKey* key) {
+    if (key) sealer_.emplace(*key);
+  }
+  std::span<const uint8_t> encode(const AuFrame& frame) {
+    wire::encodePacket(frame, std::span(bytes_).first<wire::kPacketSize>());
+    if (!sealer_) return std::span(bytes_).first(wire::kPacketSize);
+    std::array<uint8_t, wire::kPacketSize> plain;
+    std::copy_n(bytes_.begin(), plain.size(), plain.begin());
+    sealer_->seal(plain, bytes_);
+    return bytes_;
+  }
+
+ private:
+  std::optional<PacketSealer> sealer_;
+  std::array<uint8_t, kAuthPacketSize> bytes_{};
+};
+
 class UdpPacketSender final : public PacketSender {
  public:
-  explicit UdpPacketSender(std::unique_ptr<UdpSender> udp) : udp_(std::move(udp)) {}
-  bool send(const AuFrame& frame) override {
-    wire::encodePacket(frame, packet_);
-    return udp_->send(packet_);
-  }
+  UdpPacketSender(std::unique_ptr<UdpSender> udp, const PacketKey* key)
+      : udp_(std::move(udp)), encoder_(key) {}
+  bool send(const AuFrame& frame) override { return udp_->send(encoder_.encode(frame)); }
   const std::string& lastError() const override { return udp_->lastError(); }
 
  private:
   std::unique_ptr<UdpSender> udp_;
-  std::array<uint8_t, wire::kPacketSize> packet_{};
+  PacketEncoder encoder_;
 };
 
 // The serial port of a link, reopened at its path with back-off when it
@@ -99,13 +118,13 @@ class SerialLink {
 
 class SerialPacketSender final : public PacketSender {
  public:
-  explicit SerialPacketSender(SerialLink link) : link_(std::move(link)) {}
+  SerialPacketSender(SerialLink link, const PacketKey* key)
+      : link_(std::move(link)), encoder_(key) {}
   bool send(const AuFrame& frame) override {
     SerialPort* port = link_.port();
     if (!port) return false;
-    wire::encodePacket(frame, packet_);
     frame_[0] = wire::kCobsDelimiter;
-    const std::size_t n = wire::cobsEncode(packet_, std::span(frame_).subspan(1));
+    const std::size_t n = wire::cobsEncode(encoder_.encode(frame), std::span(frame_).subspan(1));
     if (port->write(std::span(frame_).first(1 + n), kSerialWriteTimeoutMs)) return true;
     if (port->broken()) link_.lost();
     return false;
@@ -115,7 +134,7 @@ class SerialPacketSender final : public PacketSender {
 
  private:
   SerialLink link_;
-  std::array<uint8_t, wire::kPacketSize> packet_{};
+  PacketEncoder encoder_;
   std::array<uint8_t, kSerialFrameSize> frame_{};
 };
 
@@ -225,6 +244,19 @@ void PacketReceiver::reject(wire::DecodeStatus status) {
 
 bool PacketReceiver::accept(std::span<const uint8_t> bytes, AuFrame& out, wire::PacketClass& cls) {
   AuFrame frame;
+  if (opener_) {
+    const auto nowUs =
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch());
+    std::span<const uint8_t> packet;
+    if (opener_->open(bytes, nowUs.count(), packet) != AuthStatus::Ok) {
+      ++link_.received;  // counted by its cause in authCounters()
+      return false;
+    }
+    bytes = packet;
+  } else if (bytes.size() == kAuthPacketSize &&
+             wire::decodePacket(bytes.first(wire::kPacketSize), frame) == wire::DecodeStatus::Ok) {
+    ++keyedWithoutKey_;
+  }
   const wire::DecodeStatus status = wire::decodePacket(bytes, frame);
   if (status != wire::DecodeStatus::Ok) {
     reject(status);
@@ -237,26 +269,33 @@ bool PacketReceiver::accept(std::span<const uint8_t> bytes, AuFrame& out, wire::
   return true;
 }
 
-std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string& error) {
+std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string& error,
+                                               const PacketKey* key) {
   if (spec.kind == LinkKind::Udp) {
     auto udp = UdpSender::open(spec.host, spec.port, error);
-    return udp ? std::make_unique<UdpPacketSender>(std::move(udp)) : nullptr;
+    return udp ? std::make_unique<UdpPacketSender>(std::move(udp), key) : nullptr;
   }
   auto port = SerialPort::open(spec.device, spec.baud, error);
   return port ? std::make_unique<SerialPacketSender>(
-                    SerialLink(std::move(port), spec.device, spec.baud))
+                    SerialLink(std::move(port), spec.device, spec.baud), key)
               : nullptr;
 }
 
-std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::string& error) {
+std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::string& error,
+                                                   const PacketKey* key) {
+  std::unique_ptr<PacketReceiver> receiver;
   if (spec.kind == LinkKind::Udp) {
     auto udp = UdpReceiver::open(spec.host, spec.port, error);
-    return udp ? std::make_unique<UdpPacketReceiver>(std::move(udp)) : nullptr;
+    if (udp) receiver = std::make_unique<UdpPacketReceiver>(std::move(udp));
+  } else {
+    auto port = SerialPort::open(spec.device, spec.baud, error);
+    if (port) {
+      receiver = std::make_unique<SerialPacketReceiver>(
+          SerialLink(std::move(port), spec.device, spec.baud));
+    }
   }
-  auto port = SerialPort::open(spec.device, spec.baud, error);
-  return port ? std::make_unique<SerialPacketReceiver>(
-                    SerialLink(std::move(port), spec.device, spec.baud))
-              : nullptr;
+  if (receiver && key) receiver->requireKey(*key);
+  return receiver;
 }
 
 }  // namespace mien::link

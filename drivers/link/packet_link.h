@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
 #include "link/link_spec.h"
+#include "link/packet_auth.h"
 #include "link/udp.h"
 #include "wire/au_frame.h"
 #include "wire/cobs.h"
@@ -34,7 +36,11 @@ class PacketSender {
 // to 5 s. Meanwhile the sender refuses frames (send() false: the caller
 // counts them unsent) and the receiver reports timeouts. UDP has no such
 // state.
-std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string& error);
+//
+// With a key every packet is sent authenticated (packet_auth.h: 84 bytes,
+// a random session id per sender); without one, as the plain 60 bytes.
+std::unique_ptr<PacketSender> makePacketSender(const LinkSpec& spec, std::string& error,
+                                               const PacketKey* key = nullptr);
 
 enum class PollStatus {
   Frame,    // `out` holds a new or late frame
@@ -71,6 +77,15 @@ class PacketReceiver {
   virtual uint16_t port() const { return 0; }
   // Serial: the COBS deframer's counters (noise, oversize frames); UDP: null.
   virtual const wire::CobsDeframer::Counters* framingCounters() const { return nullptr; }
+  // With a key: why packets were dropped before decoding (bad tag, replay,
+  // ...); without one, null.
+  const AuthCounters* authCounters() const { return opener_ ? &opener_->counters() : nullptr; }
+  // Without a key: packets that were authenticated ones (84 bytes around a
+  // good packet), counted as bad length; a sign that the sender has a key.
+  uint64_t keyedPacketsWithoutKey() const { return keyedWithoutKey_; }
+
+  // Authenticated packets only from now on (the factories call this).
+  void requireKey(const PacketKey& key) { opener_.emplace(key); }
 
  protected:
   // Decodes and classifies one packet; true when `out` should be delivered.
@@ -81,8 +96,13 @@ class PacketReceiver {
  private:
   wire::StreamCounters link_;
   std::map<uint16_t, wire::StreamStats> streams_;
+  std::optional<PacketOpener> opener_;
+  uint64_t keyedWithoutKey_ = 0;
 };
 
-std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::string& error);
+// With a key, only authenticated packets of that key are accepted (and
+// counted by cause in authCounters()); without one, plain packets only.
+std::unique_ptr<PacketReceiver> makePacketReceiver(const LinkSpec& spec, std::string& error,
+                                                   const PacketKey* key = nullptr);
 
 }  // namespace mien::link

@@ -24,6 +24,9 @@ const char* const kDeviceUsage =
     "  --pixel-format F    GREY, NV12, YU12, YUYV or MJPG (default: the cheapest offered)\n"
     "  --list-cameras      list V4L2 and libcamera cameras with their formats, then exit\n"
     "  --send LINK         udp:HOST:PORT or serial:DEV[@BAUD]\n"
+    "  --key FILE          authenticate every packet with this pre-shared key (mode 0600;\n"
+    "                      the host needs the same --key); none: plain packets\n"
+    "  --new-key FILE      write a new random key to FILE (mode 0600), then exit\n"
     "  --record PATH       write one JSON line per frame (the recording format)\n"
     "  --frames N          stop after N frames\n"
     "  --realtime          pace a file source at its frame rate\n"
@@ -136,6 +139,7 @@ void apply(const toml::table& root, const std::string& origin, DeviceConfig& c) 
     t.str("send", c.send);
     checkLink(c.send, origin + ": link.send");
     t.integer("device_id", c.deviceId, 0, 65535);
+    t.str("key_file", c.keyFile);
     t.done();
   }
   {
@@ -301,6 +305,10 @@ DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
       c.listCameras = true;
     } else if (args.is("--send")) {
       c.send = args.value();
+    } else if (args.is("--key")) {
+      c.keyFile = args.value();
+    } else if (args.is("--new-key")) {
+      c.newKeyFile = args.value();
     } else if (args.is("--record")) {
       c.record = args.value();
     } else if (args.is("--frames")) {
@@ -345,7 +353,7 @@ DeviceConfig parseDeviceArgs(int argc, const char* const* argv) {
       args.fail("unknown argument '" + args.flag() + "'");
     }
   }
-  if (c.listCameras) return c;
+  if (c.listCameras || !c.newKeyFile.empty()) return c;
   if (c.camera.empty()) args.fail("--camera is required (or camera.source in the config)");
   if (c.send.empty() && c.record.empty()) {
     args.fail("nothing to do: give --send and/or --record");

@@ -26,6 +26,7 @@ struct DeviceConfig {
   // [link]
   std::string send;  // link.send
   uint16_t deviceId = 0;
+  std::string keyFile;  // link.key_file: authenticated packets; "": plain
   // [record]
   std::string record;
   // [models]
@@ -54,6 +55,7 @@ struct DeviceConfig {
   bool realtime = false;
   bool quiet = false;
   bool listCameras = false;
+  std::string newKeyFile;  // --new-key: write a key and exit
   bool help = false;
   std::string configFile;
 };

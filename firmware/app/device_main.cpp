@@ -136,8 +136,22 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  // Source: the camera, reopened with back-off when it goes away.
   std::string error;
+  if (!cfg.newKeyFile.empty()) {
+    if (!mien::link::writeNewPacketKey(cfg.newKeyFile, error)) return fail(error);
+    std::printf(
+        "wrote a new key to %s (mode 0600): give it to mien-device and mien-host"
+        " with --key\n",
+        cfg.newKeyFile.c_str());
+    return 0;
+  }
+  // The link's key, checked before anything slow starts.
+  mien::link::PacketKey key;
+  if (!cfg.keyFile.empty() && !mien::link::loadPacketKey(cfg.keyFile, key, error)) {
+    return fail(error);
+  }
+
+  // Source: the camera, reopened with back-off when it goes away.
   auto first = mien::openFrameSource(cfg.camera, cfg.capture, error);
   if (!first) return fail(error);
   mien::ReopeningSource source(
@@ -177,7 +191,9 @@ int main(int argc, char** argv) {
   std::unique_ptr<mien::link::PacketSender> sender;
   if (!cfg.send.empty()) {
     const auto spec = mien::link::parseLinkSpec(cfg.send, mien::link::LinkRole::Sender, error);
-    if (spec) sender = mien::link::makePacketSender(*spec, error);
+    if (spec) {
+      sender = mien::link::makePacketSender(*spec, error, cfg.keyFile.empty() ? nullptr : &key);
+    }
     if (!sender) return fail(error);
   }
   // One flushed line per frame: a kill -9 loses nothing that was sent.

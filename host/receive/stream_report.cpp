@@ -25,6 +25,20 @@ std::string summarize(const link::PacketReceiver& receiver) {
               std::string(wire::toString(wire::DecodeStatus(i)));
   }
   if (!detail.empty()) s += " (" + detail + ")";
+  if (const link::AuthCounters* a = receiver.authCounters()) {
+    s += "; authentication: " + std::to_string(a->dropped()) + " dropped";
+    std::string causes;
+    for (size_t i = 1; i < link::kAuthStatusCount; ++i) {
+      if (!a->byStatus[i]) continue;
+      causes += (causes.empty() ? "" : ", ") + std::to_string(a->byStatus[i]) + " " +
+                std::string(link::toString(link::AuthStatus(i)));
+    }
+    if (!causes.empty()) s += " (" + causes + ")";
+    s += ", " + std::to_string(a->sessions) + " session(s)";
+  } else if (const uint64_t keyed = receiver.keyedPacketsWithoutKey()) {
+    s += "; " + std::to_string(keyed) +
+         " of the bad-length packets were authenticated ones: give this host the key (--key)";
+  }
   if (const auto* f = receiver.framingCounters()) {
     s += "; serial framing: " + std::to_string(f->frames) + " frames, " +
          std::to_string(f->malformedFrames + f->oversizeFrames) + " broken, " +

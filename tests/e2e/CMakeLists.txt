@@ -22,6 +22,13 @@ add_test(NAME e2e.astronaut_serial
     --work ${CMAKE_CURRENT_BINARY_DIR}/astronaut_serial)
 set_tests_properties(e2e.astronaut_serial PROPERTIES LABELS "e2e" TIMEOUT 300)
 
+add_test(NAME e2e.auth
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_auth.py
+    --device $<TARGET_FILE:mien-device> --host $<TARGET_FILE:mien-host>
+    --image ${PROJECT_SOURCE_DIR}/config/samples/astronaut.png
+    --work ${CMAKE_CURRENT_BINARY_DIR}/auth)
+set_tests_properties(e2e.auth PROPERTIES LABELS "e2e" TIMEOUT 180)
+
 add_test(NAME e2e.device_resilience
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_device_resilience.py
     --device $<TARGET_FILE:mien-device> --make-sequence $<TARGET_FILE:mien-make-sequence>

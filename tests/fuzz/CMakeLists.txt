@@ -9,6 +9,7 @@ set(MIEN_FUZZ_SECONDS 20 CACHE STRING "Seconds of fuzzing per target in the fuzz
 set(fuzz_libs_script mien::synth_script)
 set(fuzz_libs_recording mien::replay)
 set(fuzz_libs_device_config mien::device_config)
+set(fuzz_libs_auth mien::link)
 foreach(src IN LISTS fuzzers)
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^fuzz_" "" short ${name})

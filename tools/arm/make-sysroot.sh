@@ -19,7 +19,7 @@ state=$(realpath -m "$root/../arm64-apt")
 packages=(
   libc6-dev libstdc++-12-dev
   libopencv-dev libdlib-dev libceres-dev
-  libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev
+  libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev libsodium-dev
   libgtest-dev libgmock-dev
   # configure-time only: the top-level CMakeLists configures host/ too
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev

@@ -9,7 +9,7 @@ packages=(
   clang libclang-rt-14-dev libfuzzer-14-dev
   # firmware app and drivers
   libopencv-dev opencv-data libdlib-dev libdlib-data libceres-dev
-  libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev
+  libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev libsodium-dev
   # host (nlohmann-json: the recording reader, host/replay)
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
   # tests and benchmarks

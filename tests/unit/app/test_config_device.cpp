@@ -93,6 +93,7 @@ pixel_format = "NV12"
 [link]
 send = "serial:/dev/ttyS0@57600"
 device_id = 7
+key_file = "/etc/mien/link.key"
 [chain]
 focal_px = 600.5
 verify_every_frames = 5
@@ -115,6 +116,7 @@ pattern = "blink"
   EXPECT_EQ(c.capture.pixelFormat, "NV12");
   EXPECT_EQ(c.send, "serial:/dev/ttyS0@57600");
   EXPECT_EQ(c.deviceId, 7);
+  EXPECT_EQ(c.keyFile, "/etc/mien/link.key");
   EXPECT_DOUBLE_EQ(c.chain.camera.focal, 600.5);
   EXPECT_EQ(c.chain.verifyEveryFrames, 5);
   EXPECT_EQ(c.chain.trackedTrees, 250);

@@ -68,7 +68,7 @@ TEST(HostConfig, ShippedFileLoadsAndStatesTheDefaults) {
 TEST(HostConfig, EveryTableIsRead) {
   HostConfig c;
   loadHostConfigText(
-      "[input]\nreplay = \"r.jsonl\"\nspeed = \"max\"\n"
+      "[input]\nreplay = \"r.jsonl\"\nspeed = \"max\"\nkey_file = \"k.key\"\n"
       "[record]\npath = \"out.jsonl\"\n"
       "[render]\nmode = \"video:a.avi\"\navatar = \"x.glb\"\nside_by_side = \"in.mp4\"\n"
       "width = 320\nheight = 240\nvideo_fps = 25\ndevice = 3\n"
@@ -78,6 +78,7 @@ TEST(HostConfig, EveryTableIsRead) {
       "h.toml", c);
   EXPECT_EQ(c.replay, "r.jsonl");
   EXPECT_EQ(c.speed, 0);
+  EXPECT_EQ(c.keyFile, "k.key");
   EXPECT_EQ(c.record, "out.jsonl");
   EXPECT_EQ(c.renderMode, "video:a.avi");
   EXPECT_EQ(c.avatar, "x.glb");

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -29,6 +31,15 @@ class Reader {
     return v;
   }
   int16_t i16() { return int16_t(u16()); }
+  // n little-endian int16 into out.
+  void i16s(int16_t* out, size_t n) {
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(out, b_.data() + pos_, n * 2);
+      pos_ += n * 2;
+    } else {
+      for (size_t i = 0; i < n; ++i) out[i] = i16();
+    }
+  }
   uint32_t u32() {
     const uint32_t v = uint32_t(b_[pos_]) | (uint32_t(b_[pos_ + 1]) << 8) |
                        (uint32_t(b_[pos_ + 2]) << 16) | (uint32_t(b_[pos_ + 3]) << 24);
@@ -148,11 +159,13 @@ LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::stri
       const size_t l = t * m.leavesPerTree() + leaf;
       m.leafShifts[l] = p.u8();
       if (m.leafShifts[l] > kMaxLeafShift) fail(name, "leaf scale out of range");
-      for (size_t i = 0; i < leafSize; ++i) {
-        const int16_t v = p.i16();
-        m.leaves[l * leafSize + i] = v;
-        biggest = std::max<int64_t>(biggest, std::llabs(v) << (kMaxLeafShift - m.leafShifts[l]));
-      }
+      // The values straight into place, then their largest magnitude: two
+      // loops the compiler vectorises (16 M values at start-up).
+      int16_t* values = &m.leaves[l * leafSize];
+      p.i16s(values, leafSize);
+      int32_t top = 0;
+      for (size_t i = 0; i < leafSize; ++i) top = std::max(top, std::abs(int32_t(values[i])));
+      biggest = std::max<int64_t>(biggest, int64_t(top) << (kMaxLeafShift - m.leafShifts[l]));
     }
     bound += biggest;
   }
@@ -163,11 +176,14 @@ LandmarkModel parseLandmarkModel(std::span<const uint8_t> bytes, const std::stri
 }
 
 LandmarkModel loadLandmarkModel(const std::string& path, std::pmr::memory_resource* leafMemory) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) fail(path, "cannot open the file (build it with the mien_landmark_model target)");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  if (in.bad()) fail(path, "read error");
+  // One read of the whole file (33 MB), not a byte at a time.
+  const std::streamoff size = in.tellg();
+  if (size < 0) fail(path, "cannot tell its size");
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) fail(path, "read error");
   return parseLandmarkModel(bytes, path, leafMemory);
 }
 

@@ -15,6 +15,22 @@ constexpr std::array<uint32_t, 256> makeCrcTable() {
 }
 constexpr std::array<uint32_t, 256> kCrcTable = makeCrcTable();
 
+// Slicing-by-8 (Kounavis and Berry): table k advances the CRC of a byte
+// followed by k zero bytes, so eight bytes are folded in with eight
+// independent lookups instead of a chain of eight. The same CRC as the
+// byte-at-a-time loop; the landmark model's 33 MB check at start-up is what
+// it is for (about 2.5 instead of 8 instructions a byte).
+constexpr std::array<std::array<uint32_t, 256>, 8> makeSlicedTables() {
+  std::array<std::array<uint32_t, 256>, 8> t{};
+  t[0] = kCrcTable;
+  for (int k = 1; k < 8; ++k) {
+    for (uint32_t i = 0; i < 256; ++i)
+      t[k][i] = (t[k - 1][i] >> 8) ^ kCrcTable[t[k - 1][i] & 0xFFu];
+  }
+  return t;
+}
+constexpr auto kCrcSliced = makeSlicedTables();
+
 // Little-endian stores and loads, one byte at a time: independent of the
 // host's byte order and alignment.
 void put16(std::span<uint8_t> out, std::size_t at, uint16_t v) {
@@ -121,7 +137,17 @@ std::string_view toString(DecodeStatus status) {
 
 uint32_t crc32(std::span<const uint8_t> bytes, uint32_t previous) {
   uint32_t c = previous ^ 0xFFFFFFFFu;
-  for (uint8_t b : bytes) c = kCrcTable[(c ^ b) & 0xFFu] ^ (c >> 8);
+  const uint8_t* p = bytes.data();
+  std::size_t n = bytes.size();
+  for (; n >= 8; n -= 8, p += 8) {
+    // The bytes as little-endian words, whatever the host's order.
+    const uint32_t lo =
+        c ^ (uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24);
+    c = kCrcSliced[7][lo & 0xFFu] ^ kCrcSliced[6][(lo >> 8) & 0xFFu] ^
+        kCrcSliced[5][(lo >> 16) & 0xFFu] ^ kCrcSliced[4][lo >> 24] ^ kCrcSliced[3][p[4]] ^
+        kCrcSliced[2][p[5]] ^ kCrcSliced[1][p[6]] ^ kCrcSliced[0][p[7]];
+  }
+  for (; n > 0; --n, ++p) c = kCrcTable[(c ^ *p) & 0xFFu] ^ (c >> 8);
   return c ^ 0xFFFFFFFFu;
 }
 

@@ -137,6 +137,31 @@ TEST(WirePacket, Crc32KnownValues) {
   EXPECT_EQ(crc32(std::span(b + 4, 5), crc32(std::span(b, 4))), 0xCBF43926u);
 }
 
+// The CRC bit by bit, straight from the polynomial: the reference for the
+// table-driven, eight-bytes-at-a-time crc32.
+uint32_t crc32Bitwise(std::span<const uint8_t> bytes) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (uint8_t b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+TEST(WirePacket, Crc32MatchesTheBitwiseCrcAtEveryLengthAndSplit) {
+  std::vector<uint8_t> bytes(300);
+  uint32_t x = 12345;
+  for (auto& b : bytes) b = uint8_t((x = x * 1103515245u + 12345u) >> 16);
+  for (std::size_t n = 0; n <= bytes.size(); ++n) {
+    const std::span<const uint8_t> s(bytes.data(), n);
+    ASSERT_EQ(crc32(s), crc32Bitwise(s)) << n;
+    // Continued from any split point, and from an unaligned start.
+    const std::size_t at = n / 3;
+    ASSERT_EQ(crc32(s.subspan(at), crc32(s.first(at))), crc32Bitwise(s)) << n;
+    if (n > 0) ASSERT_EQ(crc32(s.subspan(1)), crc32Bitwise(s.subspan(1))) << n;
+  }
+}
+
 TEST(WirePacket, EncodeMatchesVectors) {
   for (const Vector& v : kVectors) {
     SCOPED_TRACE(v.name);

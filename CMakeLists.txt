@@ -55,6 +55,9 @@ if(MIEN_CORE_ONLY)
     add_subdirectory(firmware/app)
   endif()
 endif()
+# The board's instruction budget (tools/board): the core's stages alone, in
+# every build, the aarch64 cross build included.
+add_subdirectory(tools/board)
 if(NOT MIEN_CORE_ONLY)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect)
   find_package(dlib REQUIRED)

@@ -42,6 +42,10 @@ endfunction()
 
 mien_add_unit_tests(core LIBS mien::core LABELS "core;unit")
 add_subdirectory(fuzz)
+# tools/board's bench on its synthetic model and frames, in every build (the
+# aarch64 one under qemu): it runs, and every pass gives the same outputs.
+add_test(NAME bench.core_bench_synthetic COMMAND mien-core-bench --synthetic 8 --repeat 3)
+set_tests_properties(bench.core_bench_synthetic PROPERTIES LABELS "core;bench")
 
 if(NOT MIEN_CORE_ONLY)
   mien_add_unit_tests(drivers LIBS mien::synth mien::camera mien::gpio mien::link mien::core ${OpenCV_LIBS} LABELS "drivers;unit")

@@ -3,10 +3,12 @@
 // The end-to-end test and the demo play it through mien-device. With --video
 // it instead converts a clip to the given size (centre crop to the aspect
 // ratio, then resize), for measuring the chain at standard resolutions.
+// With --pgm a folder gets grey frame_NNNNN.pgm files instead of PNGs (what
+// mien-core-bench reads: the core alone decodes no compressed image).
 //
 //   mien-make-sequence --image IN.png --out DIR|FILE.avi [--frames N]
-//                      [--size WxH] [--shift PX] [--fps F]
-//   mien-make-sequence --video IN.mp4 --out FILE.avi [--frames N] [--size WxH]
+//                      [--size WxH] [--shift PX] [--fps F] [--pgm]
+//   mien-make-sequence --video IN.mp4 --out FILE.avi|DIR [--frames N] [--size WxH] [--pgm]
 
 #include <cmath>
 #include <cstdio>
@@ -24,15 +26,35 @@ namespace {
   std::exit(2);
 }
 
-int convertVideo(const std::string& in, const std::string& out, int frames, int width,
-                 int height) {
+// Frame k into the folder `out`: frame_NNNNN.png, or grey .pgm.
+void writeFrame(const std::string& out, int k, const cv::Mat& frame, bool pgm) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/frame_%05d.%s", k, pgm ? "pgm" : "png");
+  cv::Mat grey;
+  if (pgm) cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  if (!cv::imwrite(out + name, pgm ? grey : frame)) fail("cannot write " + out + name);
+}
+
+void makeFolder(const std::string& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) fail("cannot create folder " + out + ": " + ec.message());
+}
+
+int convertVideo(const std::string& in, const std::string& out, int frames, int width, int height,
+                 bool pgm) {
   cv::VideoCapture cap(in);
   if (!cap.isOpened()) fail("cannot open video " + in);
   double fps = cap.get(cv::CAP_PROP_FPS);
   if (!(fps > 0 && fps < 1000)) fps = 30;
-  cv::VideoWriter writer(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                         cv::Size(width, height));
-  if (!writer.isOpened()) fail("cannot write video " + out);
+  const bool video = std::filesystem::path(out).has_extension();
+  cv::VideoWriter writer;
+  if (video) {
+    writer.open(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(width, height));
+    if (!writer.isOpened()) fail("cannot write video " + out);
+  } else {
+    makeFolder(out);
+  }
   cv::Mat frame, resized;
   int n = 0;
   while (n < frames && cap.read(frame) && !frame.empty()) {
@@ -47,7 +69,11 @@ int convertVideo(const std::string& in, const std::string& out, int frames, int 
       crop.y = (frame.rows - crop.height) / 2;
     }
     cv::resize(frame(crop), resized, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-    writer.write(resized);
+    if (video) {
+      writer.write(resized);
+    } else {
+      writeFrame(out, n, resized, pgm);
+    }
     ++n;
   }
   std::printf("wrote %d frames (%dx%d) to %s\n", n, width, height, out.c_str());
@@ -60,6 +86,7 @@ int main(int argc, char** argv) {
   std::string image, inputVideo, out;
   int frames = 30, width = 640, height = 480;
   double shift = 6, fps = 30;
+  bool pgm = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -80,6 +107,8 @@ int main(int argc, char** argv) {
       shift = std::atof(value().c_str());
     } else if (a == "--fps") {
       fps = std::atof(value().c_str());
+    } else if (a == "--pgm") {
+      pgm = true;
     } else {
       fail("unknown argument '" + a + "'");
     }
@@ -90,7 +119,8 @@ int main(int argc, char** argv) {
   if (frames < 1 || width < 16 || height < 16 || width > 8192 || height > 8192 || !(fps > 0)) {
     fail("bad --frames, --size or --fps");
   }
-  if (!inputVideo.empty()) return convertVideo(inputVideo, out, frames, width, height);
+  if (pgm && std::filesystem::path(out).has_extension()) fail("--pgm writes a folder, not " + out);
+  if (!inputVideo.empty()) return convertVideo(inputVideo, out, frames, width, height, pgm);
   const cv::Mat src = cv::imread(image, cv::IMREAD_COLOR);
   if (src.empty()) fail("cannot read image " + image);
 
@@ -100,9 +130,7 @@ int main(int argc, char** argv) {
     writer.open(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(width, height));
     if (!writer.isOpened()) fail("cannot write video " + out);
   } else {
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (ec) fail("cannot create folder " + out + ": " + ec.message());
+    makeFolder(out);
   }
   // Fit the photo into the frame, then move it along smooth deterministic paths.
   const double base = std::min(double(width) / src.cols, double(height) / src.rows);
@@ -119,9 +147,7 @@ int main(int argc, char** argv) {
     if (video) {
       writer.write(frame);
     } else {
-      char name[32];
-      std::snprintf(name, sizeof name, "/frame_%05d.png", k);
-      if (!cv::imwrite(out + name, frame)) fail("cannot write " + out + name);
+      writeFrame(out, k, frame, pgm);
     }
   }
   std::printf("wrote %d frames (%dx%d) to %s\n", frames, width, height, out.c_str());

@@ -75,13 +75,7 @@ bool Pipeline::fitFace(const GreyView& frame, const LandmarkResult& lm, FaceFit&
     times_.statesUs += nowUs() - t0;
     out.states = so.states;
     out.statesValid = so.allValid();
-    for (int s = 0; s < states::kStateCount; ++s) {
-      if (!so.valid(states::StateId(s))) continue;
-      const bool byTemplate = so.templateMask >> s & 1;
-      states::ProbQ best{};
-      for (const states::ProbQ& p : so.probs[size_t(s)]) best = std::max(best, p);
-      if (byTemplate || best >= options_.minStateProbability) known |= uint8_t(1u << s);
-    }
+    known = so.sureMask(options_.minStateProbability);
   }
   const int64_t t1 = nowUs();
   const std::optional<FaceStates> st =

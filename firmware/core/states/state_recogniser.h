@@ -7,6 +7,7 @@
 // (NeutralModel), one calibrated decision per state. Construction allocates
 // everything; process() allocates nothing and throws nothing.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -78,6 +79,19 @@ struct StateOutput {
 
   bool valid(StateId s) const { return validMask >> int(s) & 1; }
   bool allValid() const { return validMask == (1u << kStateCount) - 1; }
+  // The states sure enough to steer the fit (state_bits): valid, and
+  // answered by a template or with a class probability of at least
+  // minProbability.
+  uint8_t sureMask(ProbQ minProbability) const {
+    uint8_t sure = 0;
+    for (int s = 0; s < kStateCount; ++s) {
+      if (!valid(StateId(s))) continue;
+      ProbQ best{};
+      for (const ProbQ& p : probs[size_t(s)]) best = std::max(best, p);
+      if ((templateMask >> s & 1) || best >= minProbability) sure |= uint8_t(1u << s);
+    }
+    return sure;
+  }
 };
 
 // What the person-relative stage saw in the last frame (StateMode::Personal),

@@ -147,6 +147,30 @@ inline void addLeaf(int32_t* shapeRaw, const int16_t* leaf, int count, int shift
   for (int i = 0; i < count; ++i) shapeRaw[i] += int32_t(leaf[i]) << up;
 }
 
+// The same sum in two steps, for many leaves at once: a leaf's raw values
+// are added into the int32 sums of its shift (sum[i] += leaf[i], a widening
+// add: one NEON saddw per four values, no shift per leaf), and once per
+// cascade level each shift's sums go into the shape, shifted up by
+// 24 - shift, and are cleared. Exact: sum << up is the sum of the shifted
+// leaves (the loader bounds every partial sum of shifted leaves inside the
+// UnitQ range, and 500 int16 leaves fit int32 before the shift).
+inline void accumulateLeaf(int32_t* sum, const int16_t* leaf, int count) {
+  for (int i = 0; i < count; ++i) sum[i] += int32_t(leaf[i]);
+}
+// The same for a count known when compiling (136: 68 landmarks), which
+// spares the vector loop its remainder and its trip-count checks.
+template <int kCount>
+inline void accumulateLeaf(int32_t* sum, const int16_t* leaf) {
+  for (int i = 0; i < kCount; ++i) sum[i] += int32_t(leaf[i]);
+}
+inline void addLeafSum(int32_t* shapeRaw, int32_t* sum, int count, int shift) {
+  const int up = kUnitFractionBits - shift;
+  for (int i = 0; i < count; ++i) {
+    shapeRaw[i] += int32_t(uint32_t(sum[i]) << up);
+    sum[i] = 0;
+  }
+}
+
 // A unit-box point in image pixels: left + u * (right - left). UnitQ in,
 // int64 accumulator F24; Q15.16 out, saturating outside +-32768 px.
 Landmark unitToPixel(UnitPoint u, const PixelBox& box);

@@ -32,7 +32,8 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
       pixels_(size_t(model_.featuresPerLevel)),
       leafIndex_(size_t(model_.treesPerLevel)),
       leaves_(size_t(model_.treesPerLevel)),
-      shifts_(size_t(model_.treesPerLevel)) {
+      shifts_(size_t(model_.treesPerLevel)),
+      leafSums_(size_t(kMaxLeafShift + 1) * model_.meanShape.size()) {
   for (size_t i = 0; i < mean_.size(); ++i) mean_[i] = model_.meanShape[i].raw();
 }
 
@@ -85,9 +86,24 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
     // ahead (the leaves, 32 MB, do not fit the inner caches; the walk is
     // cheap). Prefetching during the walk instead stalls the walk.
     chooseLeaves(level, trees);
+    // Leaves summed per shift, then each sum shifted into the shape once
+    // (ert_kernels.h, accumulateLeaf): the same integers as adding every
+    // shifted leaf to the shape, with no shift per leaf.
+    uint32_t usedShifts = 0;
     for (int j = 0; j < trees; ++j) {
       if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
-      addLeaf(shape_.data(), leaves_[j], values, shifts_[j]);
+      int32_t* sum = &leafSums_[size_t(shifts_[j]) * values];
+      if (values == 2 * kLandmarks) {
+        accumulateLeaf<2 * kLandmarks>(sum, leaves_[j]);
+      } else {
+        accumulateLeaf(sum, leaves_[j], values);
+      }
+      usedShifts |= uint32_t{1} << shifts_[j];
+    }
+    for (int shift = 0; shift <= kMaxLeafShift; ++shift) {
+      if (usedShifts >> shift & 1) {
+        addLeafSum(shape_.data(), &leafSums_[size_t(shift) * values], values, shift);
+      }
     }
   }
   const size_t n = std::min(out.size(), size_t(m.parts));

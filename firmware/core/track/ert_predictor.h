@@ -51,6 +51,9 @@ class ErtPredictor {
   std::vector<int> leafIndex_;           // the leaf each tree of a level chose,
   std::vector<const int16_t*> leaves_;   // its values
   std::vector<uint8_t> shifts_;          // and its scale
+  // Per leaf shift (0..kMaxLeafShift), the sum of the raw leaves of that
+  // shift chosen in the current level; zero between levels.
+  std::vector<int32_t> leafSums_;
 };
 
 }  // namespace mien::track

@@ -274,6 +274,37 @@ TEST(TrackKernels, AddLeafIsExact) {
   EXPECT_EQ(s2[0], 4);
 }
 
+TEST(TrackKernels, LeafSumsPerShiftEqualAddingEveryShiftedLeaf) {
+  // 500 trees' leaves of 136 values with shifts 18..24 (every partial sum
+  // stays inside int32, as the loader guarantees for a model), as the
+  // predictor sums them (per shift, then one shift into the shape) against
+  // addLeaf each.
+  constexpr int kValues = 136, kTrees = 500;
+  uint32_t s = 21;
+  std::vector<int16_t> leaves(size_t(kTrees) * kValues);
+  std::vector<int> shifts(kTrees);
+  for (auto& v : leaves) v = int16_t(int32_t(rng(s) % 65536) - 32768);
+  for (auto& sh : shifts) sh = 18 + int(rng(s) % 7);
+  std::vector<int32_t> expect(kValues), got(kValues);
+  for (int i = 0; i < kValues; ++i) expect[i] = got[i] = int32_t(rng(s) % 2000000) - 1000000;
+  for (int t = 0; t < kTrees; ++t)
+    addLeaf(expect.data(), &leaves[size_t(t) * kValues], kValues, shifts[t]);
+  std::vector<int32_t> sums(size_t(kMaxLeafShift + 1) * kValues);
+  for (int t = 0; t < kTrees; ++t) {
+    int32_t* sum = &sums[size_t(shifts[t]) * kValues];
+    if (t % 2) {
+      accumulateLeaf<kValues>(sum, &leaves[size_t(t) * kValues]);
+    } else {
+      accumulateLeaf(sum, &leaves[size_t(t) * kValues], kValues);
+    }
+  }
+  for (int sh = 0; sh <= kMaxLeafShift; ++sh) {
+    addLeafSum(got.data(), &sums[size_t(sh) * kValues], kValues, sh);
+  }
+  EXPECT_EQ(got, expect);
+  for (int32_t v : sums) ASSERT_EQ(v, 0);  // cleared for the next level
+}
+
 TEST(TrackKernels, UnitToPixelMatchesDouble) {
   uint32_t s = 9;
   for (int i = 0; i < 20000; ++i) {

@@ -2,6 +2,7 @@
 
 import argparse
 
+from .auth import load_key
 from .receiver import Receiver
 
 
@@ -10,8 +11,14 @@ def main(argv=None):
     ap.add_argument("--port", type=int, default=9000)
     ap.add_argument("--timeout", type=float, default=None,
                     help="stop when no packet came for this many seconds")
+    ap.add_argument("--key", help="accept only packets authenticated with this key file "
+                    "(mien-device --new-key; mode 0600)")
     args = ap.parse_args(argv)
-    with Receiver(port=args.port) as rx:
+    try:
+        key = load_key(args.key) if args.key else None
+    except (OSError, ValueError) as e:
+        ap.exit(1, f"mien-listen: {e}\n")
+    with Receiver(port=args.port, key=key) as rx:
         for f in rx.frames(timeout=args.timeout):
             aus = " ".join(f"{k}={v:+.3f}" for k, v in f.au.items())
             print(f"device {f.device_id} seq {f.sequence} face {int(f.face_present)} {aus}",

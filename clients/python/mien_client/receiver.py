@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass
 from typing import Dict, Iterator, Optional
 
+from .auth import Opener
 from .packet import DecodeError, Frame, decode_packet
 
 WINDOW = 64
@@ -69,7 +70,11 @@ class _Tracker:
 class Receiver:
     """Receiver(port=9000) binds UDP; frames() yields decoded frames."""
 
-    def __init__(self, port: int = 9000, host: str = "0.0.0.0"):
+    def __init__(self, port: int = 9000, host: str = "0.0.0.0", key: Optional[bytes] = None):
+        """key: the stream's pre-shared key (auth.load_key): then only packets
+        authenticated with it count, and `opener.dropped` says why others
+        did not."""
+        self.opener = Opener(key) if key is not None else None
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind((host, port))
         self.port = self.sock.getsockname()[1]
@@ -99,6 +104,10 @@ class Receiver:
                 data = self.sock.recv(512)
             except (socket.timeout, BlockingIOError):
                 return None
+            if self.opener is not None:
+                data = self.opener.open(data, time.monotonic())
+                if data is None:
+                    continue
             try:
                 frame = decode_packet(data)
             except DecodeError as e:

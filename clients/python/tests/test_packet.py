@@ -84,6 +84,8 @@ class Vectors(unittest.TestCase):
         if not os.path.exists(doc):
             self.skipTest("docs/wire-protocol.md not beside this copy of the client")
         text = open(doc, encoding="utf-8").read()
+        # The plain packets' vectors (the authenticated ones come before them).
+        text = text[text.index("\n## Test vectors\n"):]
         blocks = re.findall(r"```\n((?:[0-9a-f]{2}[ \n])+)```", text)
         self.assertEqual([bytes.fromhex(b.replace("\n", " ")) for b in blocks],
                          [vector(n) for n in ("neutral", "expressive", "edge")])

@@ -2,13 +2,14 @@
 receiver's rules (bad tag, replays, sessions) as mien-host applies them."""
 
 import os
-import struct
+import sys
 import tempfile
 import unittest
 
-from mien_client.auth import (BAD_TAG, NO_TAG, REPLAYED, RETIRED_SESSION, SESSION_BUSY, Opener,
-                              load_key, seal)
-from mien_client.packet import Frame, decode_packet, encode_packet
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+from mien_client.auth import (BAD_TAG, NO_TAG, REPLAYED, RETIRED_SESSION, SESSION_BUSY,  # noqa: E402
+                              Opener, load_key, seal)
+from mien_client.packet import Frame, decode_packet, encode_packet  # noqa: E402
 
 KEY = bytes(range(32))
 EXPRESSIVE_AUTH = bytes.fromhex(

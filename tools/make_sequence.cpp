@@ -41,20 +41,27 @@ void makeFolder(const std::string& out) {
   if (ec) fail("cannot create folder " + out + ": " + ec.message());
 }
 
+// A video file (out has an extension: MJPG into `writer`) or a folder of
+// frames; true for a video.
+bool openOutput(const std::string& out, double fps, int width, int height,
+                cv::VideoWriter& writer) {
+  if (!std::filesystem::path(out).has_extension()) {
+    makeFolder(out);
+    return false;
+  }
+  writer.open(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(width, height));
+  if (!writer.isOpened()) fail("cannot write video " + out);
+  return true;
+}
+
 int convertVideo(const std::string& in, const std::string& out, int frames, int width, int height,
                  bool pgm) {
   cv::VideoCapture cap(in);
   if (!cap.isOpened()) fail("cannot open video " + in);
   double fps = cap.get(cv::CAP_PROP_FPS);
   if (!(fps > 0 && fps < 1000)) fps = 30;
-  const bool video = std::filesystem::path(out).has_extension();
   cv::VideoWriter writer;
-  if (video) {
-    writer.open(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(width, height));
-    if (!writer.isOpened()) fail("cannot write video " + out);
-  } else {
-    makeFolder(out);
-  }
+  const bool video = openOutput(out, fps, width, height, writer);
   cv::Mat frame, resized;
   int n = 0;
   while (n < frames && cap.read(frame) && !frame.empty()) {
@@ -124,14 +131,8 @@ int main(int argc, char** argv) {
   const cv::Mat src = cv::imread(image, cv::IMREAD_COLOR);
   if (src.empty()) fail("cannot read image " + image);
 
-  const bool video = std::filesystem::path(out).has_extension();
   cv::VideoWriter writer;
-  if (video) {
-    writer.open(out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(width, height));
-    if (!writer.isOpened()) fail("cannot write video " + out);
-  } else {
-    makeFolder(out);
-  }
+  const bool video = openOutput(out, fps, width, height, writer);
   // Fit the photo into the frame, then move it along smooth deterministic paths.
   const double base = std::min(double(width) / src.cols, double(height) / src.rows);
   for (int k = 0; k < frames; ++k) {

@@ -21,6 +21,11 @@ inline void prefetch(const int16_t* p, int count) {
   (void)count;
 #endif
 }
+// The same for a count known when compiling: the loop unrolls to its loads.
+template <int kCount>
+inline void prefetch(const int16_t* p) {
+  prefetch(p, kCount);
+}
 
 }  // namespace
 
@@ -55,6 +60,13 @@ void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int 
   for (int i = 0; i < m.featuresPerLevel; ++i) pixels_[i] = *pixelAt_[i];
 }
 
+// GCC's straight-line vectoriser packs the eight side-by-side walks into
+// vector lanes one element at a time, which costs more instructions than the
+// scalar walks it replaces (aarch64: about a third more for the walk); the
+// walks are left scalar. A hint only: other compilers ignore it.
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-slp-vectorize")))
+#endif
 void ErtPredictor::chooseLeaves(int level, int trees) {
   const LandmarkModel& m = model_;
   const size_t firstTree = size_t(level) * m.treesPerLevel;
@@ -90,15 +102,18 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
     // (ert_kernels.h, accumulateLeaf): the same integers as adding every
     // shifted leaf to the shape, with no shift per leaf.
     uint32_t usedShifts = 0;
-    for (int j = 0; j < trees; ++j) {
-      if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
-      int32_t* sum = &leafSums_[size_t(shifts_[j]) * values];
-      if (values == 2 * kLandmarks) {
-        accumulateLeaf<2 * kLandmarks>(sum, leaves_[j]);
-      } else {
-        accumulateLeaf(sum, leaves_[j], values);
+    if (values == 2 * kLandmarks) {
+      for (int j = 0; j < trees; ++j) {
+        if (j + kPrefetchTrees < trees) prefetch<2 * kLandmarks>(leaves_[j + kPrefetchTrees]);
+        accumulateLeaf<2 * kLandmarks>(&leafSums_[size_t(shifts_[j]) * values], leaves_[j]);
+        usedShifts |= uint32_t{1} << shifts_[j];
       }
-      usedShifts |= uint32_t{1} << shifts_[j];
+    } else {
+      for (int j = 0; j < trees; ++j) {
+        if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
+        accumulateLeaf(&leafSums_[size_t(shifts_[j]) * values], leaves_[j], values);
+        usedShifts |= uint32_t{1} << shifts_[j];
+      }
     }
     for (int shift = 0; shift <= kMaxLeafShift; ++shift) {
       if (usedShifts >> shift & 1) {

@@ -29,10 +29,12 @@ class OsfForwarder final : public Forwarder {
 
  private:
   OsfForwarder(std::unique_ptr<link::UdpSender> udp, const OsfFaceModel& model, std::string where);
+  double nextTime();
   std::unique_ptr<link::UdpSender> udp_;
   const OsfFaceModel& model_;
   std::string where_;
   OsfCamera camera_;
+  double lastTime_ = 0;  // the last packet's time: each one's is later
   std::array<uint8_t, kOsfPacketSize> packet_{};
   std::string error_;
 };

@@ -101,18 +101,21 @@ std::array<float, kOsfFeatureCount> osfFeatures(const AuFrame& f) {
   // OpenSeeFace's eye features are -1 closed, 0 usual, + wider: -LEC/-REC.
   set(OsfFeature::EyeLeft, -au(Au::LEC));
   set(OsfFeature::EyeRight, -au(Au::REC));
-  // A frown (LBI/RBI) pulls the inner brow down: the slant it measures.
-  set(OsfFeature::EyebrowSteepnessLeft, au(Au::LBI));
-  set(OsfFeature::EyebrowSteepnessRight, au(Au::RBI));
+  // A frown (LBI/RBI) pulls the inner brow down: the slant it measures,
+  // which facetracker.py's features make negative in a frown.
+  set(OsfFeature::EyebrowSteepnessLeft, -au(Au::LBI));
+  set(OsfFeature::EyebrowSteepnessRight, -au(Au::RBI));
   // Brow height: the raiser/lowerer AU, up positive.
   set(OsfFeature::EyebrowUpDownLeft, au(Au::LBV));
   set(OsfFeature::EyebrowUpDownRight, au(Au::RBV));
   // Quirk (an arched brow) has no AU in Table I.
   set(OsfFeature::EyebrowQuirkLeft, 0.f);
   set(OsfFeature::EyebrowQuirkRight, 0.f);
-  // Corner puller (+) / depressor (-), per side.
-  set(OsfFeature::MouthCornerUpDownLeft, au(Au::LCV));
-  set(OsfFeature::MouthCornerUpDownRight, au(Au::RCV));
+  // Corner puller (+) / depressor (-), per side. facetracker.py measures
+  // the corner's height in image rows over a negative nose length, so a
+  // corner that rises reads negative (OpenSeeExpression: below -0.2, "fun").
+  set(OsfFeature::MouthCornerUpDownLeft, -au(Au::LCV));
+  set(OsfFeature::MouthCornerUpDownRight, -au(Au::RCV));
   // The stretcher (+) moves both corners out, the pucker (-) in.
   set(OsfFeature::MouthCornerInOutLeft, au(Au::DCH));
   set(OsfFeature::MouthCornerInOutRight, au(Au::DCH));
@@ -123,11 +126,11 @@ std::array<float, kOsfFeatureCount> osfFeatures(const AuFrame& f) {
 }
 
 void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamera& camera,
-                     std::span<uint8_t, kOsfPacketSize> out) {
+                     double timeSec, std::span<uint8_t, kOsfPacketSize> out) {
   std::fill(out.begin(), out.end(), uint8_t(0));
   Writer w(out);
   const bool face = f.facePresent();
-  w.f64(double(f.captureTimeUs) * 1e-6);
+  w.f64(timeSec);
   w.u32(uint32_t(f.deviceId));
   w.f32(camera.width);
   w.f32(camera.height);

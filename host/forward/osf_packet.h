@@ -106,8 +106,9 @@ class OsfFaceModel {
 // OpenSeeFace's features from the 11 AUs (docs/forwarding.md says why each).
 std::array<float, kOsfFeatureCount> osfFeatures(const AuFrame& frame);
 
-// Writes one packet. No allocation.
+// Writes one packet with `timeSec` in its time field (the forwarder's clock,
+// below). No allocation.
 void encodeOsfPacket(const AuFrame& frame, const OsfFaceModel& model, const OsfCamera& camera,
-                     std::span<uint8_t, kOsfPacketSize> out);
+                     double timeSec, std::span<uint8_t, kOsfPacketSize> out);
 
 }  // namespace mien::forward

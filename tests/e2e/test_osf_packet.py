@@ -13,6 +13,7 @@ import socket
 import struct
 import subprocess
 import sys
+import time
 
 LAYOUT = struct.Struct("<d i 2f 2f B f 4f 3f 3f 68f 136f 210f 14f")
 assert LAYOUT.size == 1785
@@ -32,7 +33,9 @@ def main():
             au = {n: 0.0 for n in names}
             au.update(LEC=0.2 * i, REC=1.0 - 0.2 * i, CJV=0.1 * i, LCV=0.5, RCV=-0.25,
                       LBV=0.3, DCH=-0.4)
-            d = {"seq": i, "t_us": 10_000_000 + 20_000 * i, "face": i != 3, "au": au,
+            # Frames 4 and 5 come from a restarted device: its clock starts again.
+            t_us = 10_000_000 + 20_000 * i if i < 4 else 20_000 * (i - 4)
+            d = {"seq": i, "t_us": t_us, "face": i != 3, "au": au,
                  "pose": {"rx": 0.0, "ry": 0.1 * (i - 2), "rz": 0.0, "tx": 5.0, "ty": -3.0,
                           "tz": 550.0}, "device": 9, "conf": 0.8}
             frames.append(d)
@@ -41,6 +44,7 @@ def main():
     rx.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 21)
     rx.bind(("127.0.0.1", 0))
     rx.settimeout(5)
+    started = time.time()
     r = subprocess.run([args.host, "--replay", rec, "--speed", "max", "--forward",
                         f"osf:127.0.0.1:{rx.getsockname()[1]}"], capture_output=True, text=True)
     if r.returncode != 0:
@@ -52,6 +56,7 @@ def main():
             got.append(rx.recv(4096))
     except socket.timeout:
         pass
+    ended = time.time()
     with_face = [d for d in frames if d["face"]]
     if len(got) != len(with_face):
         sys.exit(f"FAIL: {len(got)} packets for {len(with_face)} frames with a face")
@@ -63,7 +68,7 @@ def main():
         quat, euler, trans = v[8:12], v[12:15], v[15:18]
         conf, pts, pts3, feats = v[18:86], v[86:222], v[222:432], v[432:446]
         checks = [
-            (abs(t - d["t_us"] * 1e-6) < 1e-9, "time"),
+            (started - 1 <= t <= ended + 1, "time: the host's wall clock, as the tracker's"),
             (fid == 9, "face id = device id"),
             ((w, h) == (640.0, 480.0), "camera size"),
             (abs(right_open - (1 - d["au"]["REC"])) < 1e-3, "right eye open"),
@@ -79,7 +84,8 @@ def main():
                  for k in range(68) if conf[k] > 0), "points inside the image"),
             (abs(feats[0] + d["au"]["LEC"]) < 1e-3 and abs(feats[1] + d["au"]["REC"]) < 1e-3,
              "eye features"),
-            (abs(feats[8] - 0.5) < 1e-3 and abs(feats[10] + 0.25) < 1e-3, "mouth corners"),
+            # The tracker's corner feature is negative for a raised corner.
+            (abs(feats[8] + 0.5) < 1e-3 and abs(feats[10] - 0.25) < 1e-3, "mouth corners"),
             (abs(feats[13] + 0.4) < 1e-3 and abs(feats[3] - 0.3) < 1e-3, "mouth wide, brow"),
             (abs(feats[12] - min(1, d["au"]["CJV"])) < 1e-3, "mouth open"),
         ]
@@ -87,6 +93,11 @@ def main():
         for good, what in checks:
             if not good:
                 sys.exit(f"FAIL: frame {d['seq']}: {what}")
+    # Receivers take a packet only when its time is later than the last one
+    # they took: across the device's restart too.
+    times = [LAYOUT.unpack(p)[0] for p in got]
+    if not all(b > a for a, b in zip(times, times[1:])):
+        sys.exit(f"FAIL: packet times do not increase across the device restart: {times}")
     yaws = [LAYOUT.unpack(p)[13] for p in got]
     if not (yaws[0] * yaws[-1] < 0):
         sys.exit(f"FAIL: Euler y does not follow the yaw: {yaws}")

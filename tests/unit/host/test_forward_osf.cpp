@@ -62,7 +62,7 @@ AuFrame frontal() {
 
 std::array<uint8_t, kOsfPacketSize> encode(const AuFrame& f) {
   std::array<uint8_t, kOsfPacketSize> p{};
-  encodeOsfPacket(f, model(), OsfCamera{}, p);
+  encodeOsfPacket(f, model(), OsfCamera{}, double(f.captureTimeUs) * 1e-6, p);
   return p;
 }
 
@@ -171,14 +171,18 @@ TEST(OsfPacket, JawDropMovesTheChinDownAndOpensTheMouthFeature) {
   EXPECT_EQ(f32(opened, mouthOpen), 1.f);
 }
 
-TEST(OsfPacket, FeaturesAreSignedPerSide) {
+TEST(OsfPacket, FeaturesAreSignedPerSideAsTheTrackerSignsThem) {
   AuFrame f;
-  f[Au::LCV] = fixed::Q1_14(0.5);
-  f[Au::RCV] = fixed::Q1_14(-0.25);
+  f[Au::LCV] = fixed::Q1_14(0.5);    // the left corner raised
+  f[Au::RCV] = fixed::Q1_14(-0.25);  // the right one lowered
   f[Au::LBV] = fixed::Q1_14(-0.75);
+  f[Au::LBI] = fixed::Q1_14(0.5);  // a frown on the left
   const auto x = osfFeatures(f);
-  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::MouthCornerUpDownLeft)], 0.5f);
-  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::MouthCornerUpDownRight)], -0.25f);
+  // facetracker.py: a rising corner and a frowning brow read negative.
+  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::MouthCornerUpDownLeft)], -0.5f);
+  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::MouthCornerUpDownRight)], 0.25f);
+  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::EyebrowSteepnessLeft)], -0.5f);
+  EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::EyebrowSteepnessRight)], 0.f);
   EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::EyebrowUpDownLeft)], -0.75f);
   EXPECT_FLOAT_EQ(x[std::size_t(OsfFeature::EyebrowUpDownRight)], 0.f);
 }

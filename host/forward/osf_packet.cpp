@@ -101,8 +101,9 @@ std::array<float, kOsfFeatureCount> osfFeatures(const AuFrame& f) {
   // OpenSeeFace's eye features are -1 closed, 0 usual, + wider: -LEC/-REC.
   set(OsfFeature::EyeLeft, -au(Au::LEC));
   set(OsfFeature::EyeRight, -au(Au::REC));
-  // A frown (LBI/RBI) pulls the inner brow down: the slant it measures,
-  // which facetracker.py's features make negative in a frown.
+  // A frown (LBI/RBI) pulls the inner brow down: the slant it measures.
+  // facetracker.py's feature is negative in a frown (measured side by side
+  // with the real tracker on the same frames, issue 21).
   set(OsfFeature::EyebrowSteepnessLeft, -au(Au::LBI));
   set(OsfFeature::EyebrowSteepnessRight, -au(Au::RBI));
   // Brow height: the raiser/lowerer AU, up positive.
@@ -111,9 +112,9 @@ std::array<float, kOsfFeatureCount> osfFeatures(const AuFrame& f) {
   // Quirk (an arched brow) has no AU in Table I.
   set(OsfFeature::EyebrowQuirkLeft, 0.f);
   set(OsfFeature::EyebrowQuirkRight, 0.f);
-  // Corner puller (+) / depressor (-), per side. facetracker.py measures
-  // the corner's height in image rows over a negative nose length, so a
-  // corner that rises reads negative (OpenSeeExpression: below -0.2, "fun").
+  // Corner puller (+) / depressor (-), per side; facetracker.py's feature
+  // is negative for a raised corner (measured side by side, issue 21;
+  // OpenSeeExpression reads below -0.2 as "fun").
   set(OsfFeature::MouthCornerUpDownLeft, -au(Au::LCV));
   set(OsfFeature::MouthCornerUpDownRight, -au(Au::RCV));
   // The stretcher (+) moves both corners out, the pucker (-) in.

@@ -12,7 +12,6 @@ says why."""
 import argparse
 import hashlib
 import hmac
-import json
 import os
 import shutil
 import socket
@@ -21,20 +20,9 @@ import struct
 import subprocess
 import sys
 
+from e2e_common import free_udp_port, read_lines
+
 FRAMES = 20
-
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def read_lines(path):
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
 
 
 class Checker:

@@ -5,13 +5,13 @@ mien-host --record. Checks that every frame arrived once and in order, that
 the face was found, and that the AUs and pose are finite and in range."""
 
 import argparse
-import json
 import math
 import os
 import shutil
-import socket
 import subprocess
 import sys
+
+from e2e_common import free_udp_port, read_lines
 
 FRAMES = 30
 AU_RANGES = {"LBV": (-1, 1), "RBV": (-1, 1), "LBI": (0, 1), "RBI": (0, 1),
@@ -19,17 +19,6 @@ AU_RANGES = {"LBV": (-1, 1), "RBV": (-1, 1), "LBI": (0, 1), "RBI": (0, 1),
              "CJV": (0, 1), "LCV": (-1, 1), "RCV": (-1, 1)}
 STATES = ["brow_frown", "eye_closed_left", "eye_closed_right", "mouth_emotion",
           "mouth_shape", "mouth_closed", "asymmetry"]
-
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def read_lines(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
 
 
 def check_frame(rec, where):

@@ -28,11 +28,7 @@ import sys
 import threading
 import time
 
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from e2e_common import free_udp_port
 
 
 def rss_kib(pid):

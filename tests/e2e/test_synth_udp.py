@@ -45,10 +45,11 @@ import json
 import math
 import os
 import shutil
-import socket
 import statistics
 import subprocess
 import sys
+
+from e2e_common import free_udp_port, read_lines
 
 AUS = ["LBV", "RBV", "LBI", "RBI", "LEC", "REC", "DCH", "CLV", "CJV", "LCV", "RCV"]
 AU_HEADROOM = 0.05
@@ -101,19 +102,6 @@ def combo(au, expr):
         a, b = expr.split("-")
         return 0.5 * (au[a] - au[b])
     return au[expr]
-
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def read_lines(path):
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
 
 
 def run_chain(args, script, work):

@@ -32,7 +32,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,6 +41,7 @@
 #include "fit/fit_model.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/stages.h"
+#include "reference/recorded_landmarks.h"
 #include "states/state_model.h"
 #include "states/state_recogniser.h"
 #include "track/landmark_model.h"
@@ -103,23 +103,6 @@ std::vector<Frame> readClip(const std::string& dir) {
   std::vector<Frame> frames;
   for (const auto& n : names) frames.push_back(readPgm(dir + "/" + n));
   return frames;
-}
-
-// The first line of a landmarks file: "index x0 y0 ... x67 y67", raw Q15_16.
-Landmarks68 readFirstLandmarks(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  if (!in || !std::getline(in, line)) fail("cannot read " + path);
-  std::istringstream s(line);
-  long index = 0;
-  s >> index;
-  Landmarks68 lm{};
-  for (auto& p : lm) {
-    int32_t x = 0, y = 0;
-    if (!(s >> x >> y)) fail(path + ": the first line has fewer than 68 points");
-    p = {fixed::Q15_16::fromRaw(x), fixed::Q15_16::fromRaw(y)};
-  }
-  return lm;
 }
 
 // Deterministic frames for --synthetic: a smooth pattern that moves.
@@ -227,7 +210,11 @@ int main(int argc, char** argv) {
       const PixelBox box{100, 60, 220, 180};
       first = tracker.start(frames[0].view(), box).landmarks;
     } else {
-      first = readFirstLandmarks(o.clip + "/landmarks.txt");
+      // mien-record-landmarks' file: the first frame's landmarks.
+      const std::string path = o.clip + "/landmarks.txt";
+      const auto recorded = testing::readRecordedLandmarks(path);
+      if (recorded.empty()) fail(path + ": no line with 68 points");
+      first = recorded.front();
     }
 
     std::optional<states::StateRecogniser> recogniser;

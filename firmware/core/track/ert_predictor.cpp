@@ -83,6 +83,23 @@ void ErtPredictor::chooseLeaves(int level, int trees) {
   }
 }
 
+template <int kValues>
+uint32_t ErtPredictor::sumLeaves(int trees, int values) {
+  uint32_t usedShifts = 0;
+  for (int j = 0; j < trees; ++j) {
+    int32_t* sum = &leafSums_[size_t(shifts_[j]) * values];
+    if constexpr (kValues > 0) {
+      if (j + kPrefetchTrees < trees) prefetch<kValues>(leaves_[j + kPrefetchTrees]);
+      accumulateLeaf<kValues>(sum, leaves_[j]);
+    } else {
+      if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
+      accumulateLeaf(sum, leaves_[j], values);
+    }
+    usedShifts |= uint32_t{1} << shifts_[j];
+  }
+  return usedShifts;
+}
+
 void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out,
                            int treeLimit) {
   const LandmarkModel& m = model_;
@@ -101,20 +118,8 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
     // Leaves summed per shift, then each sum shifted into the shape once
     // (ert_kernels.h, accumulateLeaf): the same integers as adding every
     // shifted leaf to the shape, with no shift per leaf.
-    uint32_t usedShifts = 0;
-    if (values == 2 * kLandmarks) {
-      for (int j = 0; j < trees; ++j) {
-        if (j + kPrefetchTrees < trees) prefetch<2 * kLandmarks>(leaves_[j + kPrefetchTrees]);
-        accumulateLeaf<2 * kLandmarks>(&leafSums_[size_t(shifts_[j]) * values], leaves_[j]);
-        usedShifts |= uint32_t{1} << shifts_[j];
-      }
-    } else {
-      for (int j = 0; j < trees; ++j) {
-        if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
-        accumulateLeaf(&leafSums_[size_t(shifts_[j]) * values], leaves_[j], values);
-        usedShifts |= uint32_t{1} << shifts_[j];
-      }
-    }
+    const uint32_t usedShifts = values == 2 * kLandmarks ? sumLeaves<2 * kLandmarks>(trees, values)
+                                                         : sumLeaves<0>(trees, values);
     for (int shift = 0; shift <= kMaxLeafShift; ++shift) {
       if (usedShifts >> shift & 1) {
         addLeafSum(shape_.data(), &leafSums_[size_t(shift) * values], values, shift);

@@ -42,6 +42,11 @@ class ErtPredictor {
   // Each of the first `trees` trees' leaf of `level` for pixels_ into leaves_
   // and shifts_.
   void chooseLeaves(int level, int trees);
+  // Adds the chosen leaves of the first `trees` trees into leafSums_, each
+  // into its shift's sums; returns a bit per shift used. kValues: the leaf
+  // length when known at compile time (2 * 68), or 0 for `values`.
+  template <int kValues>
+  uint32_t sumLeaves(int trees, int values);
 
   LandmarkModel model_;
   std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape

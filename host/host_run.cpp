@@ -41,11 +41,11 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
       std::unique_ptr<forward::Forwarder> f;
       switch (fs.kind) {
         case forward::ForwardKind::Vmc:
-          f = forward::VmcForwarder::open(fs.host, fs.port, fs.names, error);
+          f = forward::VmcForwarder::open(fs.host, fs.port, fs.vmc, error);
           break;
         case forward::ForwardKind::Osf:
           if (!h->osfModel_) h->osfModel_ = forward::OsfFaceModel::load(MIEN_CONFIG_DIR);
-          f = forward::OsfForwarder::open(fs.host, fs.port, *h->osfModel_, error);
+          f = forward::OsfForwarder::open(fs.host, fs.port, *h->osfModel_, fs.camera, error);
           break;
         case forward::ForwardKind::Csv:
           f = forward::CsvWriter::open(fs.path, error);

@@ -1,8 +1,8 @@
 #include "forward/forward_spec.h"
 
+#include <array>
 #include <charconv>
-
-#include "forward/osf_packet.h"
+#include <cmath>
 
 namespace mien::forward {
 
@@ -15,6 +15,33 @@ bool parseU16(std::string_view s, uint16_t& out, bool allowZero) {
     return false;
   }
   out = uint16_t(v);
+  return true;
+}
+
+// A positive whole number up to `max`.
+bool parseInt(std::string_view s, int max, int& out) {
+  int v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || v < 1 || v > max) return false;
+  out = v;
+  return true;
+}
+
+// Three comma-separated finite numbers within +-10.
+bool parseVector(std::string_view s, std::array<float, 3>& out) {
+  std::array<float, 3> v{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto comma = s.find(',');
+    if ((i < 2) != (comma != std::string_view::npos)) return false;
+    const std::string_view part = s.substr(0, comma);
+    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v[i]);
+    if (part.empty() || ec != std::errc() || p != part.data() + part.size() ||
+        !std::isfinite(v[i]) || std::abs(v[i]) > 10.f) {
+      return false;
+    }
+    s = comma == std::string_view::npos ? std::string_view{} : s.substr(comma + 1);
+  }
+  out = v;
   return true;
 }
 
@@ -66,11 +93,31 @@ std::optional<ForwardSpec> parseForwardSpec(const std::string& text, std::string
       uint16_t d = 0;
       if (!parseU16(v, d, true)) return bad("device must be 0..65535");
       spec.device = d;
+    } else if (k == "head" && spec.kind == ForwardKind::Vmc) {
+      if (!parseVector(v, spec.vmc.headPosition)) {
+        return bad("head must be X,Y,Z in metres, each within +-10, e.g. head=0,0.06,0");
+      }
+    } else if (k == "mirror" && spec.kind == ForwardKind::Vmc) {
+      if (v != "0" && v != "1") return bad("mirror must be 0 or 1");
+      spec.vmc.mirror = v == "1";
+    } else if (k == "size" && spec.kind == ForwardKind::Osf) {
+      const auto x = v.find('x');
+      int width = 0, height = 0;
+      if (x == std::string_view::npos || !parseInt(v.substr(0, x), 16384, width) ||
+          !parseInt(v.substr(x + 1), 16384, height)) {
+        return bad("size must be WIDTHxHEIGHT in pixels, 1..16384 each, e.g. size=1280x720");
+      }
+      spec.camera.width = width;
+      spec.camera.height = height;
+    } else if (k == "focal" && spec.kind == ForwardKind::Osf) {
+      int focal = 0;
+      if (!parseInt(v, 100000, focal)) return bad("focal must be 1..100000 pixels");
+      spec.camera.focal = focal;
     } else if (k == "names" && spec.kind == ForwardKind::Vmc) {
       if (v == "arkit") {
-        spec.names = BlendNames::Arkit;
+        spec.vmc.names = BlendNames::Arkit;
       } else if (v == "vrm") {
-        spec.names = BlendNames::Vrm;
+        spec.vmc.names = BlendNames::Vrm;
       } else {
         return bad("names must be arkit or vrm");
       }

@@ -1,7 +1,10 @@
 #pragma once
 // --forward targets:
-//   vmc[:HOST[:PORT]][?names=arkit|vrm][&device=N]   default 127.0.0.1:39539, ARKit names
-//   osf[:HOST[:PORT]][?device=N]                     default 127.0.0.1:11573
+//   vmc[:HOST[:PORT]][?names=arkit|vrm][&head=X,Y,Z][&mirror=0|1][&device=N]
+//                                                    default 127.0.0.1:39539, ARKit names,
+//                                                    head 0,0.06,0 m, not mirrored
+//   osf[:HOST[:PORT]][?size=WxH][&focal=PX][&device=N]  default 127.0.0.1:11573,
+//                                                    the device's frame 640x480, focal = width
 //   csv:PATH[?device=N]
 // `device=N` keeps only that device's frames (useful with several devices,
 // since a VMC receiver drives one avatar).
@@ -10,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "forward/osf_packet.h"
 #include "forward/vmc_forwarder.h"
 
 namespace mien::forward {
@@ -21,7 +25,8 @@ struct ForwardSpec {
   std::string host = "127.0.0.1";
   uint16_t port = 0;
   std::string path;  // csv
-  BlendNames names = BlendNames::Arkit;
+  VmcOptions vmc;    // vmc: names, the head's rest position, mirror
+  OsfCamera camera;  // osf: the device's frame size and focal length
   std::optional<uint16_t> device;
 };
 

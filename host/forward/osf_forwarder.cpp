@@ -8,17 +8,18 @@
 namespace mien::forward {
 
 OsfForwarder::OsfForwarder(std::unique_ptr<link::UdpSender> udp, const OsfFaceModel& model,
-                           std::string where)
-    : udp_(std::move(udp)), model_(model), where_(std::move(where)) {}
+                           const OsfCamera& camera, std::string where)
+    : udp_(std::move(udp)), model_(model), where_(std::move(where)), camera_(camera) {}
 
 OsfForwarder::~OsfForwarder() = default;
 
 std::unique_ptr<OsfForwarder> OsfForwarder::open(const std::string& host, uint16_t port,
-                                                 const OsfFaceModel& model, std::string& error) {
+                                                 const OsfFaceModel& model, const OsfCamera& camera,
+                                                 std::string& error) {
   auto udp = link::UdpSender::open(host, port, error);
   if (!udp) return nullptr;
   return std::unique_ptr<OsfForwarder>(
-      new OsfForwarder(std::move(udp), model, host + ":" + std::to_string(port)));
+      new OsfForwarder(std::move(udp), model, camera, host + ":" + std::to_string(port)));
 }
 
 // The time field is the host's wall clock when the packet goes out, as

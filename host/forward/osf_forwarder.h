@@ -18,9 +18,11 @@ namespace mien::forward {
 
 class OsfForwarder final : public Forwarder {
  public:
-  // `model` must outlive the forwarder.
+  // `model` must outlive the forwarder; `camera` is the device's (the points
+  // are projected with it and its size is sent).
   static std::unique_ptr<OsfForwarder> open(const std::string& host, uint16_t port,
-                                            const OsfFaceModel& model, std::string& error);
+                                            const OsfFaceModel& model, const OsfCamera& camera,
+                                            std::string& error);
   ~OsfForwarder() override;
 
   bool send(const RiggedFrame& frame) override;
@@ -28,7 +30,8 @@ class OsfForwarder final : public Forwarder {
   std::string describe() const override { return "osf:" + where_; }
 
  private:
-  OsfForwarder(std::unique_ptr<link::UdpSender> udp, const OsfFaceModel& model, std::string where);
+  OsfForwarder(std::unique_ptr<link::UdpSender> udp, const OsfFaceModel& model,
+               const OsfCamera& camera, std::string where);
   double nextTime();
   std::unique_ptr<link::UdpSender> udp_;
   const OsfFaceModel& model_;

@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/calib3d.hpp>
 
@@ -74,6 +76,31 @@ std::array<double, 4> osfQuaternion(const std::array<double, 9>& m) {
   return q;
 }
 
+// The landmarks Candide-3 has no vertex for, each a blend of two mapped
+// neighbours on its contour: the jaw points between the ones used, the
+// brows' in-between points, the nose ridge and lower nose, the outer lip
+// between corner and philtrum points, and the inner mouth corners (Candide's
+// lips meet at the outer corners).
+struct Blend {
+  int landmark;
+  int a;
+  double wa;
+  int b;
+};
+constexpr std::array<Blend, 22> kBlends = {{
+    {1, 0, 2 / 3.0, 3},    {2, 0, 1 / 3.0, 3},    {4, 3, 0.5, 5},        {6, 5, 0.5, 7},
+    {10, 9, 0.5, 11},      {12, 11, 0.5, 13},     {14, 13, 2 / 3.0, 16}, {15, 13, 1 / 3.0, 16},
+    {18, 17, 0.5, 19},     {20, 19, 0.5, 21},     {23, 22, 0.5, 24},     {25, 24, 0.5, 26},
+    {28, 27, 2 / 3.0, 30}, {29, 27, 1 / 3.0, 30}, {32, 31, 0.5, 33},     {34, 33, 0.5, 35},
+    {49, 48, 0.5, 50},     {53, 52, 0.5, 54},     {55, 54, 0.5, 56},     {59, 58, 0.5, 48},
+    {60, 48, 1.0, 48},     {64, 54, 1.0, 54},
+}};
+
+fit::Vec3f blend(const fit::Vec3f& a, double wa, const fit::Vec3f& b) {
+  const float fa = float(wa), fb = float(1.0 - wa);
+  return {fa * a.x + fb * b.x, fa * a.y + fb * b.y, fa * a.z + fb * b.z};
+}
+
 }  // namespace
 
 OsfFaceModel::OsfFaceModel(const fit::CandideModel& model, const fit::AuBasis& aus,
@@ -83,6 +110,28 @@ OsfFaceModel::OsfFaceModel(const fit::CandideModel& model, const fit::AuBasis& a
     p.mapped = true;
     p.mean = model.vertices[std::size_t(lv.vertex)];
     for (std::size_t a = 0; a < kAuCount; ++a) p.au[a] = aus.au[a][std::size_t(lv.vertex)];
+  }
+  for (const Blend& b : kBlends) {
+    Point& p = points_[std::size_t(b.landmark)];
+    if (p.mapped) continue;  // a map that has a vertex for it: use that
+    const Point& pa = points_[std::size_t(b.a)];
+    const Point& pb = points_[std::size_t(b.b)];
+    if (!pa.mapped || !pb.mapped) {
+      throw std::runtime_error("OpenSeeFace points: landmark " + std::to_string(b.landmark) +
+                               " is a blend of landmarks " + std::to_string(b.a) + " and " +
+                               std::to_string(b.b) + ", and the landmark map has no vertex for " +
+                               std::to_string(pa.mapped ? b.b : b.a));
+    }
+    p.mean = blend(pa.mean, b.wa, pb.mean);
+    for (std::size_t a = 0; a < kAuCount; ++a) p.au[a] = blend(pa.au[a], b.wa, pb.au[a]);
+  }
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    if (!points_[k].mapped && !std::any_of(kBlends.begin(), kBlends.end(), [&](const Blend& b) {
+          return std::size_t(b.landmark) == k;
+        })) {
+      throw std::runtime_error("OpenSeeFace points: the landmark map has no vertex for landmark " +
+                               std::to_string(k));
+    }
   }
 }
 
@@ -139,20 +188,56 @@ void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamer
   w.f32(std::clamp(1.0 - f[Au::REC].toDouble(), 0.0, 1.0));
   w.f32(std::clamp(1.0 - f[Au::LEC].toDouble(), 0.0, 1.0));
   w.u8(face ? 1 : 0);
-  // mien sends no fit residual: 0 (what OpenSeeFace reports for a perfect
-  // fit) with a face, its failure value without.
+  // The wire carries no fit residual: 0 (what OpenSeeFace reports for a
+  // perfect fit, under every receiver's limit) with a face, its failure value
+  // without.
   w.f32(face ? 0.0 : 99999.0);
+
+  // The posed model points (Candide units, Candide axes), then pupils at the
+  // eye centres (gaze is not tracked: straight ahead) and eyeball centres
+  // behind them, as OpenSeeFace places them (0.385 x the corner distance).
+  std::array<V3, 70> pts{};
+  for (std::size_t k = 0; k < 66; ++k) {
+    const OsfFaceModel::Point& p = model.points()[std::size_t(kOsfToDlib[k])];
+    V3 v{p.mean.x, p.mean.y, p.mean.z};
+    for (std::size_t a = 0; a < kAuCount; ++a) {
+      v = v + f.au[a].toDouble() * V3{p.au[a].x, p.au[a].y, p.au[a].z};
+    }
+    pts[k] = v;
+  }
+  auto eye = [&](std::size_t outer, std::size_t inner, std::size_t pupil, std::size_t ball) {
+    const V3 c = 0.5 * (pts[outer] + pts[inner]);
+    const double d = norm(pts[outer] + (-1.0) * pts[inner]);
+    pts[pupil] = c;
+    pts[ball] = c + V3{0, 0, -0.385 * d};
+  };
+  eye(36, 39, 66, 68);  // the person's right eye
+  eye(45, 42, 67, 69);  // left
+  const V3 nose = pts[30];
 
   const std::array<double, 9> r =
       poseMatrix(f.pose.rx.toDouble(), f.pose.ry.toDouble(), f.pose.rz.toDouble());
-  // OpenSeeFace's rotation takes its model (x the person's right, y up, z
-  // out of the face) to camera axes listed row first (image row, column,
-  // depth): -S*R with S swapping x and y, since mien's model axes are its
-  // own with x negated and A*diag(-1,1,1) = -I.
+  const double unit = fit::kModelUnitMm;
+  // A model point (Candide units) in the camera frame (mm): R*(x, -y, -z)*100 + T.
+  auto toCamera = [&](const V3& p) {
+    const V3 m{p.x * unit, -p.y * unit, -p.z * unit};
+    return V3{r[0] * m.x + r[1] * m.y + r[2] * m.z + f.pose.tx.toDouble(),
+              r[3] * m.x + r[4] * m.y + r[5] * m.z + f.pose.ty.toDouble(),
+              r[6] * m.x + r[7] * m.y + r[8] * m.z + f.pose.tz.toDouble()};
+  };
+
+  // OpenSeeFace's pose. Its camera lists the image row before the column
+  // (S swaps the first two axes) and its model has x the person's right, y
+  // up, z out of the face (Candide's with x negated). Its solvePnP settles on
+  // the depth-mirrored solution: the model behind the camera (depth < 0),
+  // which projects the same, with the rotation mirrored through the image
+  // plane (Zc = diag(1, 1, -1)) to stay a rotation: Zc*S*R. Facing the camera
+  // that is [[0,1,0],[1,0,0],[0,0,-1]], quaternion (+0.71, +0.71, 0, 0),
+  // Euler (180, 0, +90), as the real tracker sends (side by side, issue 21).
   std::array<double, 9> osf{};
   for (int c = 0; c < 3; ++c) {
-    osf[0 * 3 + c] = 0.0 - r[1 * 3 + c];  // 0 - x: no negative zeros on the wire
-    osf[1 * 3 + c] = 0.0 - r[0 * 3 + c];
+    osf[0 * 3 + c] = r[1 * 3 + c] + 0.0;  // + 0.0: no negative zeros on the wire
+    osf[1 * 3 + c] = r[0 * 3 + c] + 0.0;
     osf[2 * 3 + c] = 0.0 - r[2 * 3 + c];
   }
   const auto q = osfQuaternion(osf);
@@ -160,51 +245,23 @@ void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamer
   cv::Matx33d rq(osf.data()), rOut, qOut;
   const cv::Vec3d euler = face ? cv::RQDecomp3x3(rq, rOut, qOut) : cv::Vec3d();
   for (int i = 0; i < 3; ++i) w.f32(euler[i]);
-  // Translation in model units (one Candide unit, 100 mm), row axis first.
-  const double unit = fit::kModelUnitMm;
-  w.f32(face ? f.pose.ty.toDouble() / unit : 0.0);
-  w.f32(face ? f.pose.tx.toDouble() / unit : 0.0);
-  w.f32(face ? f.pose.tz.toDouble() / unit : 0.0);
+  // Its translation is its model origin, the nose tip, in that mirrored
+  // camera, -S*T, in its model's units.
+  const V3 t = toCamera(nose);
+  const double tUnit = kOsfUnitsPerCandidePose / unit;
+  w.f32(face ? 0.0 - t.y * tUnit : 0.0);
+  w.f32(face ? 0.0 - t.x * tUnit : 0.0);
+  w.f32(face ? 0.0 - t.z * tUnit : 0.0);
 
-  // The posed model points (Candide units, Candide axes), then pupils at the
-  // eye centres (gaze is not tracked: straight ahead) and eyeball centres
-  // behind them, as OpenSeeFace places them (0.385 x the corner distance).
-  std::array<V3, 70> pts{};
-  std::array<bool, 70> valid{};
-  for (std::size_t k = 0; k < 66; ++k) {
-    const OsfFaceModel::Point& p = model.points()[std::size_t(kOsfToDlib[k])];
-    if (!p.mapped) continue;
-    V3 v{p.mean.x, p.mean.y, p.mean.z};
-    for (std::size_t a = 0; a < kAuCount; ++a) {
-      v = v + f.au[a].toDouble() * V3{p.au[a].x, p.au[a].y, p.au[a].z};
-    }
-    pts[k] = v;
-    valid[k] = true;
-  }
-  auto eye = [&](int outer, int inner, int pupil, int ball) {
-    if (!valid[std::size_t(outer)] || !valid[std::size_t(inner)]) return;
-    const V3 c = 0.5 * (pts[std::size_t(outer)] + pts[std::size_t(inner)]);
-    const double d = norm(pts[std::size_t(outer)] + (-1.0) * pts[std::size_t(inner)]);
-    pts[std::size_t(pupil)] = c;
-    pts[std::size_t(ball)] = c + V3{0, 0, -0.385 * d};
-    valid[std::size_t(pupil)] = valid[std::size_t(ball)] = true;
-  };
-  eye(36, 39, 66, 68);  // the person's right eye
-  eye(45, 42, 67, 69);  // left
-
-  // Projection: camera point = R * (x, -y, -z) * 100 mm + T.
+  // Every point, projected with the device's camera.
   std::array<double, 68 * 2> uv{};
   std::array<bool, 68> seen{};
-  const double focal = camera.width, cx = 0.5 * camera.width, cy = 0.5 * camera.height;
+  const double focal = camera.focalPx(), cx = 0.5 * camera.width, cy = 0.5 * camera.height;
   for (std::size_t k = 0; k < 68 && face; ++k) {
-    if (!valid[k]) continue;
-    const V3 m{pts[k].x * unit, -pts[k].y * unit, -pts[k].z * unit};
-    const double X = r[0] * m.x + r[1] * m.y + r[2] * m.z + f.pose.tx.toDouble();
-    const double Y = r[3] * m.x + r[4] * m.y + r[5] * m.z + f.pose.ty.toDouble();
-    const double Z = r[6] * m.x + r[7] * m.y + r[8] * m.z + f.pose.tz.toDouble();
-    if (!(Z > fit::kMinDepthMm)) continue;
-    uv[2 * k] = focal * X / Z + cx;
-    uv[2 * k + 1] = focal * Y / Z + cy;
+    const V3 c = toCamera(pts[k]);
+    if (!(c.z > fit::kMinDepthMm)) continue;
+    uv[2 * k] = focal * c.x / c.z + cx;
+    uv[2 * k + 1] = focal * c.y / c.z + cy;
     seen[k] = true;
   }
   const double conf = f.confidence / 255.0;
@@ -214,12 +271,14 @@ void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamer
     w.f32(uv[2 * k]);
     w.f32(uv[2 * k + 1]);
   }
-  // 3-D points in its model axes, sent as (x, -y, -z): Candide's (-x, -y, -z).
+  // 3-D points as the tracker sends them: in its model (origin at the nose
+  // tip, its size), as (x, -y, -z): Candide's (-x, -y, -z).
+  const double pUnit = kOsfUnitsPerCandidePoints;
   for (std::size_t k = 0; k < 70; ++k) {
-    const bool on = face && valid[k];
-    w.f32(on ? -pts[k].x : 0.0);
-    w.f32(on ? -pts[k].y : 0.0);
-    w.f32(on ? -pts[k].z : 0.0);
+    const V3 p = pUnit * (pts[k] + (-1.0) * nose);
+    w.f32(face ? 0.0 - p.x : 0.0);
+    w.f32(face ? 0.0 - p.y : 0.0);
+    w.f32(face ? 0.0 - p.z : 0.0);
   }
   for (float v : osfFeatures(f)) w.f32(v);
 }

@@ -4,7 +4,10 @@
 // results. docs/forwarding.md lists each field and how it is derived; in
 // short, the 2-D and 3-D points are the Candide-3 model posed with the
 // frame's 11 AUs and head pose (neutral shape: the wire does not carry the
-// shape units) and projected with a nominal camera.
+// shape units) and projected with the device's camera (its frame size and
+// focal length, given to the forwarder: the wire does not carry them).
+// Pose, points and features follow what facetracker.py itself sends, checked
+// side by side on the same frames (tests/e2e/test_osf_reference.py).
 //
 // Layout (1785 bytes, little-endian, written field by field):
 //   f64 time, i32 id, f32 width, f32 height, f32 right eye open, f32 left eye
@@ -74,16 +77,30 @@ inline constexpr std::array<int, 66> kOsfToDlib = {
     22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43,
     44, 45, 46, 47, 49, 50, 51, 52, 53, 55, 56, 57, 58, 59, 48, 61, 62, 63, 54, 65, 66, 67};
 
-// The nominal camera the points are projected with: the fitter's default
-// (focal length = image width, principal point at the centre), which is
-// also OpenSeeFace's own camera matrix.
+// The camera the points are projected with: the device's frame size and
+// focal length (`--forward osf:...?size=WxH&focal=PX`; focal 0 means the
+// frame width, the device's default and OpenSeeFace's own camera matrix),
+// principal point at the centre.
 struct OsfCamera {
   int width = 640;
   int height = 480;
+  double focal = 0;
+  double focalPx() const { return focal > 0 ? focal : double(width); }
 };
 
-// The Candide-3 vertices of the mapped landmarks, their AU displacements
-// (Candide units), built once at start-up.
+// OpenSeeFace's model (tracker.py's face_3d) against Candide-3's: a
+// similarity fit of the two on the points its solvePnP uses (jaw ends, chin,
+// nose: 0.916) and on all 46 mapped points (0.846), in its units per Candide
+// unit. The first sets the translation's units (its distance comes from that
+// fit: side by side, 4.61 of its units at 507 mm, 0.91 per 100 mm), the
+// second the size of the 3-D points (it scales its points to its model).
+inline constexpr double kOsfUnitsPerCandidePose = 0.916;
+inline constexpr double kOsfUnitsPerCandidePoints = 0.846;
+
+// Every iBUG landmark as Candide-3 vertices with their AU displacements
+// (Candide units), built once at start-up: the 46 mapped ones
+// (config/candide3_landmarks.txt) and the 22 without a vertex as fixed
+// blends of their mapped neighbours on the same contour.
 class OsfFaceModel {
  public:
   OsfFaceModel(const fit::CandideModel& model, const fit::AuBasis& aus,
@@ -93,7 +110,7 @@ class OsfFaceModel {
   static OsfFaceModel load(const std::string& configDir);
 
   struct Point {
-    bool mapped = false;
+    bool mapped = false;  // a vertex of its own (else a blend of neighbours)
     fit::Vec3f mean;
     std::array<fit::Vec3f, kAuCount> au{};
   };

@@ -54,6 +54,26 @@ add_test(NAME e2e.osf_packet
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_osf_packet.py
     --host $<TARGET_FILE:mien-host> --work ${CMAKE_CURRENT_BINARY_DIR}/osf_packet)
 set_tests_properties(e2e.osf_packet PROPERTIES LABELS "e2e" TIMEOUT 60)
+# The OpenSeeFace and VMC outputs read as their receivers read them, motion by
+# motion, against the real OpenSeeFace tracker's packets on the same frames
+# (the capture in tests/data/osf/). The live run of facetracker.py is opt-in:
+#   MIEN_OPENSEEFACE=DIR MIEN_OPENSEEFACE_PYTHON=PY ctest --test-dir build/release -L reference
+foreach(run IN ITEMS capture live)
+  if(run STREQUAL "capture")
+    set(name e2e.osf_reference)
+    set(label e2e)
+    set(extra "")
+  else()
+    set(name reference.osf_tracker_live)
+    set(label reference)
+    set(extra --require-tracker)
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_osf_reference.py
+      --device $<TARGET_FILE:mien-device> --host $<TARGET_FILE:mien-host>
+      --synth-clip $<TARGET_FILE:mien-synth-clip> --work ${CMAKE_CURRENT_BINARY_DIR}/${name} ${extra})
+  set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
 add_test(NAME e2e.replay_timing
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_replay_timing.py
     --host $<TARGET_FILE:mien-host> --work ${CMAKE_CURRENT_BINARY_DIR}/replay_timing)

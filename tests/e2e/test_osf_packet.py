@@ -75,13 +75,14 @@ def main():
             (abs(left_open - (1 - d["au"]["LEC"])) < 1e-3, "left eye open"),
             (ok == 1 and err == 0.0, "success and fit error"),
             (abs(sum(q * q for q in quat) - 1) < 1e-5, "unit quaternion"),
-            (abs(trans[2] - 5.5) < 1e-3 and abs(trans[0] + 0.03) < 1e-3 and
-             abs(trans[1] - 0.05) < 1e-3, f"translation {trans}"),
-            (all(c in (0.0, round(0.8 * 255) / 255) or abs(c - 204 / 255) < 1e-6 for c in conf),
-             "confidences"),
-            (sum(1 for c in conf if c > 0) >= 40, "most landmarks derived"),
-            (all(0 < pts[2 * k] < 640 and 0 < pts[2 * k + 1] < 480
-                 for k in range(68) if conf[k] > 0), "points inside the image"),
+            # The nose tip, behind OpenSeeFace's mirrored camera: negative
+            # depth, about 550 mm less the nose's height, at 0.916 units a
+            # decimetre (tests/e2e/test_osf_reference.py checks the motions).
+            (-5.5 * 0.916 - 0.3 < trans[2] < -5.5 * 0.916 + 0.3, f"translation {trans}"),
+            (all(c > 0 for c in conf) and
+             all(abs(c - 204 / 255) < 1e-6 for c in conf), "confidences: all 68 points"),
+            (all(0 < pts[2 * k] < 640 and 0 < pts[2 * k + 1] < 480 for k in range(68)),
+             "points inside the image"),
             (abs(feats[0] + d["au"]["LEC"]) < 1e-3 and abs(feats[1] + d["au"]["REC"]) < 1e-3,
              "eye features"),
             # The tracker's corner feature is negative for a raised corner.
@@ -101,7 +102,33 @@ def main():
     yaws = [LAYOUT.unpack(p)[13] for p in got]
     if not (yaws[0] * yaws[-1] < 0):
         sys.exit(f"FAIL: Euler y does not follow the yaw: {yaws}")
-    print(f"osf: {len(got)} packets of 1785 bytes checked field by field")
+    # The device's frame size and focal length, given to the forwarder: the
+    # size is sent and the points are projected into that frame.
+    r = subprocess.run([args.host, "--replay", rec, "--speed", "max", "--forward",
+                        f"osf:127.0.0.1:{rx.getsockname()[1]}?size=1280x720&focal=1280"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("FAIL: mien-host with size=: " + r.stderr)
+    big = []
+    try:
+        while True:
+            big.append(LAYOUT.unpack(rx.recv(4096)))
+    except socket.timeout:
+        pass
+    if len(big) != len(with_face):
+        sys.exit(f"FAIL: size=: {len(big)} packets for {len(with_face)} frames")
+    small = [LAYOUT.unpack(p) for p in got]
+    for a, b in zip(small, big):
+        if (b[2], b[3]) != (1280.0, 720.0):
+            sys.exit(f"FAIL: size=1280x720 sent as {b[2]}x{b[3]}")
+        # Twice the focal length about a centre moved by (320, 120).
+        for k in range(68):
+            u, v = a[86 + 2 * k], a[87 + 2 * k]
+            U, V = b[86 + 2 * k], b[87 + 2 * k]
+            if abs(U - (640 + 2 * (u - 320))) > 1e-2 or abs(V - (360 + 2 * (v - 240))) > 1e-2:
+                sys.exit(f"FAIL: point {k} at {(U, V)} in 1280x720, {(u, v)} in 640x480")
+    print(f"osf: {len(got)} packets of 1785 bytes checked field by field, "
+          f"and {len(big)} with the frame size and focal length given")
 
 
 if __name__ == "__main__":

@@ -171,7 +171,10 @@ def main():
               f"bone message {msgs[2]}")
         q = quaternion(*(round(v * 8192) / 8192 for v in (f.pose.rx, f.pose.ry, f.pose.rz)))
         check(all(abs(a - b) < 1e-5 for a, b in zip(params[4:], q)), f"head {params} vs {q}")
-        check(params[1:4] == [0.0, 0.0, 0.0], "head position")
+        # The head's rest position under its neck (the default, 6 cm up), so
+        # that a Marionette that sets bone positions keeps the head in place.
+        check(params[1] == 0.0 and abs(params[2] - 0.06) < 1e-6 and params[3] == 0.0,
+              f"head position {params[1:4]}")
         blends = msgs[3:-1]
         check(len(blends) == 52 and msgs[-1] == ("/VMC/Ext/Blend/Apply", "", []),
               "52 Blend/Val then Apply")

@@ -82,27 +82,35 @@ TEST(OsfPacket, HeaderBytesOfAFrontalFace) {
   EXPECT_EQ(at(p, 0, 29), hex("00 00 00 00 00 00 f8 3f 02 01 00 00 00 00 20 44 00 00 f0 43"
                               " 00 00 00 3f 00 00 40 3f 01"));
   EXPECT_EQ(at(p, osf_offset::kFitError, 4), hex("00 00 00 00"));
-  // Looking at the camera, OpenSeeFace's rotation is [[0,-1,0],[-1,0,0],[0,0,-1]]
-  // (rows: image row, column, depth): its quaternion (x, y, z, w) is
-  // (-sqrt(1/2), sqrt(1/2), 0, 0).
+  // Looking at the camera, OpenSeeFace's rotation is [[0,1,0],[1,0,0],[0,0,-1]]
+  // (rows: image row, column, depth; its depth-mirrored solution): its
+  // quaternion (x, y, z, w) is (sqrt(1/2), sqrt(1/2), 0, 0), as the real
+  // tracker sends it for a face looking at the camera.
   EXPECT_EQ(at(p, osf_offset::kQuaternion, 16),
-            hex("f3 04 35 bf f3 04 35 3f 00 00 00 00 00 00 00 00"));
-  // Translation 600 mm = 6 model units along the depth axis (third).
-  EXPECT_EQ(at(p, osf_offset::kTranslation, 12), hex("00 00 00 00 00 00 00 00 00 00 c0 40"));
+            hex("f3 04 35 3f f3 04 35 3f 00 00 00 00 00 00 00 00"));
+  // Translation: the nose tip (its model's origin) at 600 mm minus the nose's
+  // height over the Candide origin, as -S*T in its units (0.916 per 100 mm):
+  // behind the mirrored camera, so negative depth.
+  const fit::Vec3f nose = model().points()[30].mean;
+  const double k = kOsfUnitsPerCandidePose / 100.0;
+  EXPECT_NEAR(f32(p, osf_offset::kTranslation), -(-nose.y * 100.0) * k, 1e-5);  // row
+  EXPECT_NEAR(f32(p, osf_offset::kTranslation + 4), -(nose.x * 100.0) * k, 1e-5);
+  EXPECT_NEAR(f32(p, osf_offset::kTranslation + 8), -(600.0 - nose.z * 100.0) * k, 1e-4);
   // Features: eye_l = -LEC = -0.25, eye_r = -REC = -0.5.
   EXPECT_EQ(at(p, osf_offset::kFeatures, 8), hex("00 00 80 be 00 00 00 bf"));
 }
 
 TEST(OsfPacket, FrontalEulerIsOpenSeeFacesOwn) {
   // OpenSeeFace sends cv::RQDecomp3x3 of its rotation; for the frontal
-  // matrix above (= Rx(180) * Rz(90)) OpenCV reports (180, 0, -90) degrees.
+  // matrix above OpenCV reports (180, 0, 90) degrees (the tracker: about
+  // (170, 9, 90) on the same emulated face).
   // Receivers calibrate their neutral pose from these raw values
   // (OpenSeeIKTarget.Calibrate), so matching the tracker's convention is what
   // counts.
   const auto p = encode(frontal());
   EXPECT_NEAR(std::abs(f32(p, osf_offset::kEuler)), 180.f, 1e-3);
   EXPECT_NEAR(f32(p, osf_offset::kEuler + 4), 0.f, 1e-3);
-  EXPECT_NEAR(f32(p, osf_offset::kEuler + 8), -90.f, 1e-3);
+  EXPECT_NEAR(f32(p, osf_offset::kEuler + 8), 90.f, 1e-3);
 }
 
 TEST(OsfPacket, YawToThePersonsLeftTurnsTheEulerYaw) {
@@ -135,9 +143,16 @@ TEST(OsfPacket, PointsProjectWithThePersonsRightOnTheImageLeft) {
   EXPECT_LT(u(36), 300.f);
   EXPECT_GT(u(45), 340.f);
   EXPECT_GT(v(8), v(30));
-  EXPECT_FLOAT_EQ(conf(30), 1.f);
-  // Landmark 1 has no Candide vertex: not measured, confidence 0.
-  EXPECT_EQ(conf(1), 0.f);
+  // Every point is the model's: the frame's confidence on all 68, those
+  // without a Candide vertex blended from their neighbours (jaw point 1
+  // between 0 and 3; OpenSeeFace's 48, dlib's outer lip point 49, between
+  // the corner and dlib's 50).
+  for (int k = 0; k < 68; ++k) EXPECT_FLOAT_EQ(conf(k), 1.f) << k;
+  EXPECT_GT(v(1), v(0));
+  EXPECT_LT(v(1), v(3));
+  EXPECT_LT(u(0), u(1));
+  EXPECT_LT(u(58), u(48));
+  EXPECT_LT(u(48), u(49));
   // OpenSeeFace's mouth corners are its 58 (right) and 62 (left).
   EXPECT_LT(u(58), u(62));
 }
@@ -158,6 +173,32 @@ TEST(OsfPacket, PupilsSitAtTheEyeCentresWithEyeballsBehind) {
   EXPECT_NEAR(ball[1], pupil[1], 1e-6);
   // Sent as -z: behind the pupil is +0.385 d.
   EXPECT_NEAR(ball[2] - pupil[2], 0.385f * d, 1e-5);
+}
+
+TEST(OsfPacket, ClosedEyesKeepAGazeReceiversCanDivideBy) {
+  AuFrame f = frontal();
+  f[Au::LEC] = fixed::Q1_14(1.0);
+  f[Au::REC] = fixed::Q1_14(1.0);
+  const auto p = encode(f);
+  auto pt3 = [&](int k) {
+    const std::size_t o = osf_offset::kPoints3d + std::size_t(k) * 12;
+    return std::array<float, 3>{f32(p, o), f32(p, o + 4), f32(p, o + 8)};
+  };
+  auto pt2 = [&](int k) {
+    const std::size_t o = osf_offset::kPoints + std::size_t(k) * 8;
+    return std::array<float, 2>{f32(p, o), f32(p, o + 4)};
+  };
+  for (const auto& [pupil, ball, outer, inner] :
+       {std::array<int, 4>{66, 68, 36, 39}, std::array<int, 4>{67, 69, 45, 42}}) {
+    // OpenSee.cs looks along pupil - eyeball: never a zero vector.
+    const auto a = pt3(pupil), b = pt3(ball);
+    EXPECT_GT(std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]), 0.05f);
+    // The tracker weighs the corners by the pupil's distance to each: the
+    // pupil is never on a corner, so the sum is never zero.
+    const auto c = pt2(pupil), o = pt2(outer), i = pt2(inner);
+    EXPECT_GT(std::hypot(c[0] - o[0], c[1] - o[1]) + std::hypot(c[0] - i[0], c[1] - i[1]), 10.f);
+    for (float v : a) EXPECT_TRUE(std::isfinite(v));
+  }
 }
 
 TEST(OsfPacket, JawDropMovesTheChinDownAndOpensTheMouthFeature) {

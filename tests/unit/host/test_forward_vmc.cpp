@@ -76,10 +76,13 @@ std::vector<OscMessage> parseBundle(const std::vector<uint8_t>& b) {
 struct Loop {
   std::unique_ptr<link::UdpReceiver> rx;
   std::unique_ptr<VmcForwarder> tx;
-  Loop(BlendNames names) {
+  Loop(BlendNames names, bool mirror = false) {
     std::string error;
     rx = link::UdpReceiver::open("127.0.0.1", 0, error);
-    tx = VmcForwarder::open("127.0.0.1", rx->port(), names, error);
+    VmcOptions o;
+    o.names = names;
+    o.mirror = mirror;
+    tx = VmcForwarder::open("127.0.0.1", rx->port(), o, error);
   }
   std::vector<OscMessage> roundTrip(const AuFrame& f, const rig::ArkitMap& map) {
     const rig::TargetWeights t = rig::targetWeights(rig::auValues(f));
@@ -124,6 +127,10 @@ TEST(VmcForwarder, ArkitBundleHasEveryNameThenApply) {
   EXPECT_EQ(msgs[2].address, "/VMC/Ext/Bone/Pos");
   EXPECT_EQ(msgs[2].types, ",sfffffff");
   EXPECT_EQ(msgs[2].strings, std::vector<std::string>{"Head"});
+  // The head's rest position under its parent: the default's 6 cm up.
+  EXPECT_EQ(msgs[2].floats[0], 0.f);
+  EXPECT_FLOAT_EQ(msgs[2].floats[1], 0.06f);
+  EXPECT_EQ(msgs[2].floats[2], 0.f);
   // Yaw 0.25 rad about y: (0, sin 0.125, 0, cos 0.125).
   const float ry = fixed::Q2_13(0.25).toFloat();
   EXPECT_NEAR(msgs[2].floats[4], std::sin(ry / 2), 1e-6);
@@ -175,6 +182,34 @@ TEST(VmcForwarder, VrmPresetsInOrder) {
   EXPECT_FLOAT_EQ(v[2], 0.5f * (0.5f + 0.75f));  // Joy: mean smile
   EXPECT_FLOAT_EQ(v[6], 0.25f);                  // A: jaw drop
   EXPECT_FLOAT_EQ(v[10], 0.125f);                // O: half the jaw drop, no pucker
+}
+
+TEST(VmcForwarder, MirrorReversesTheTurnAndTiltAndSwapsTheSides) {
+  Loop plain(BlendNames::Arkit), mirror(BlendNames::Arkit, true);
+  AuFrame f = smiling();
+  f.pose.rx = fixed::Q2_13(0.2);
+  f.pose.rz = fixed::Q2_13(-0.1);
+  const auto a = plain.roundTrip(f, arkitMap()), b = mirror.roundTrip(f, arkitMap());
+  // (x, y, z, w) -> (x, -y, -z, w): the nod kept, the turn and tilt reversed.
+  EXPECT_FLOAT_EQ(b[2].floats[3], a[2].floats[3]);
+  EXPECT_FLOAT_EQ(b[2].floats[4], -a[2].floats[4]);
+  EXPECT_FLOAT_EQ(b[2].floats[5], -a[2].floats[5]);
+  EXPECT_FLOAT_EQ(b[2].floats[6], a[2].floats[6]);
+  auto value = [&](const std::vector<OscMessage>& m, std::string_view name) {
+    return m[3 + *rig::arkitIndex(name)].floats[0];
+  };
+  // The left eye is closed: the mirror closes the avatar's right one.
+  EXPECT_FLOAT_EQ(value(b, "eyeBlinkRight"), 1.f);
+  EXPECT_FLOAT_EQ(value(b, "eyeBlinkLeft"), 0.f);
+  EXPECT_FLOAT_EQ(value(b, "mouthSmileLeft"), value(a, "mouthSmileRight"));
+  EXPECT_FLOAT_EQ(value(b, "jawOpen"), value(a, "jawOpen"));
+  EXPECT_EQ(mirror.tx->describe().find("mirrored") != std::string::npos, true);
+
+  Loop vrm(BlendNames::Vrm, true);
+  const auto v = vrm.roundTrip(f, arkitMap());
+  EXPECT_EQ(v[3].strings[0], "Blink_L");
+  EXPECT_FLOAT_EQ(v[3].floats[0], 0.f);
+  EXPECT_FLOAT_EQ(v[4].floats[0], 1.f);  // Blink_R carries the left eye
 }
 
 TEST(HeadRotation, QuaternionMatchesTheMatrix) {

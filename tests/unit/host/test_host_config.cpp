@@ -7,6 +7,7 @@
 #include <fstream>
 #include <vector>
 
+#include "forward/forward_spec.h"
 #include "host_config.h"
 
 namespace mien::host {
@@ -198,6 +199,43 @@ TEST(HostConfig, BadFlagsGiveOneLineAndTheHelpPointer) {
   EXPECT_EQ(parseError({"--listen"}), "--listen needs a value\n(run mien-host --help for usage)");
   EXPECT_EQ(parseError({"--config", "/no/such/host.toml"}),
             "cannot read config /no/such/host.toml");
+}
+
+TEST(ForwardSpec, OsfTakesTheDevicesFrameSizeAndFocalLength) {
+  std::string error;
+  const auto s = forward::parseForwardSpec("osf:127.0.0.1:11573?size=1280x720&focal=900", error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->camera.width, 1280);
+  EXPECT_EQ(s->camera.height, 720);
+  EXPECT_EQ(s->camera.focalPx(), 900.0);
+  const auto d = forward::parseForwardSpec("osf", error);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->camera.width, 640);
+  EXPECT_EQ(d->camera.height, 480);
+  EXPECT_EQ(d->camera.focalPx(), 640.0);  // the frame width, as the device's default
+  for (const char* bad : {"osf?size=640", "osf?size=0x480", "osf?size=640x480x3", "osf?size=axb",
+                          "osf?focal=-3", "osf?focal=", "vmc?size=640x480"}) {
+    EXPECT_FALSE(forward::parseForwardSpec(bad, error)) << bad;
+    EXPECT_EQ(error.rfind(std::string("--forward '") + bad + "': ", 0), 0u) << error;
+  }
+}
+
+TEST(ForwardSpec, VmcTakesTheHeadsRestPositionAndMirror) {
+  std::string error;
+  const auto s = forward::parseForwardSpec("vmc?names=vrm&head=0,0.1,-0.01&mirror=1", error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->vmc.names, forward::BlendNames::Vrm);
+  EXPECT_FLOAT_EQ(s->vmc.headPosition[1], 0.1f);
+  EXPECT_FLOAT_EQ(s->vmc.headPosition[2], -0.01f);
+  EXPECT_TRUE(s->vmc.mirror);
+  const auto d = forward::parseForwardSpec("vmc", error);
+  ASSERT_TRUE(d);
+  EXPECT_FALSE(d->vmc.mirror);
+  EXPECT_FLOAT_EQ(d->vmc.headPosition[1], 0.06f);
+  for (const char* bad : {"vmc?head=0,0.1", "vmc?head=0,0.1,0,1", "vmc?head=0,x,0",
+                          "vmc?head=0,20,0", "vmc?head=0,,0", "vmc?mirror=yes", "osf?mirror=1"}) {
+    EXPECT_FALSE(forward::parseForwardSpec(bad, error)) << bad;
+  }
 }
 
 }  // namespace

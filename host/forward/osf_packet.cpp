@@ -25,6 +25,13 @@ class Writer {
     for (int i = 0; i < 4; ++i) out_[at_++] = uint8_t(v >> (8 * i));
   }
   void f32(double v) { u32(std::bit_cast<uint32_t>(float(v))); }
+  // Writes a field already passed over, and goes on where it was.
+  void f32At(std::size_t at, double v) {
+    const std::size_t keep = at_;
+    at_ = at;
+    f32(v);
+    at_ = keep;
+  }
   void f64(double v) {
     const uint64_t b = std::bit_cast<uint64_t>(v);
     for (int i = 0; i < 8; ++i) out_[at_++] = uint8_t(b >> (8 * i));
@@ -188,10 +195,8 @@ void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamer
   w.f32(std::clamp(1.0 - f[Au::REC].toDouble(), 0.0, 1.0));
   w.f32(std::clamp(1.0 - f[Au::LEC].toDouble(), 0.0, 1.0));
   w.u8(face ? 1 : 0);
-  // The wire carries no fit residual: 0 (what OpenSeeFace reports for a
-  // perfect fit, under every receiver's limit) with a face, its failure value
-  // without.
-  w.f32(face ? 0.0 : 99999.0);
+  const std::size_t fitErrorAt = w.at();
+  w.f32(face ? 0.0 : 99999.0);  // the fit error, written below
 
   // The posed model points (Candide units, Candide axes), then pupils at the
   // eye centres (gaze is not tracked: straight ahead) and eyeball centres
@@ -265,6 +270,20 @@ void encodeOsfPacket(const AuFrame& f, const OsfFaceModel& model, const OsfCamer
     seen[k] = true;
   }
   const double conf = f.confidence / 255.0;
+  // The fit error, as the tracker's: the RMS reprojection error in pixels.
+  // The device's confidence is 1 - rms / (kOsfDeviceLostErrorRatio x the
+  // landmarks' box diagonal) (firmware/core/pipeline/pipeline.cpp), so the
+  // RMS comes back from it, the diagonal measured on the projected points.
+  if (face) {
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (std::size_t k = 0; k < 68; ++k) {
+      if (!seen[k]) continue;
+      x0 = std::min(x0, uv[2 * k]), x1 = std::max(x1, uv[2 * k]);
+      y0 = std::min(y0, uv[2 * k + 1]), y1 = std::max(y1, uv[2 * k + 1]);
+    }
+    const double diag = x1 > x0 ? std::hypot(x1 - x0, y1 - y0) : 0.0;
+    w.f32At(fitErrorAt, (1.0 - conf) * kOsfDeviceLostErrorRatio * diag);
+  }
   for (std::size_t k = 0; k < 68; ++k) w.f32(seen[k] ? conf : 0.0);
   // OpenSeeFace sends (column, row) per point.
   for (std::size_t k = 0; k < 68; ++k) {

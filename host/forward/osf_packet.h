@@ -97,6 +97,12 @@ struct OsfCamera {
 inline constexpr double kOsfUnitsPerCandidePose = 0.916;
 inline constexpr double kOsfUnitsPerCandidePoints = 0.846;
 
+// The device's lost_error_ratio (config/mien-device.toml, its default): its
+// confidence falls from 1 at a perfect fit to 0 at an RMS error of this
+// fraction of the face box's diagonal, which is how the fit error is
+// recovered from it.
+inline constexpr double kOsfDeviceLostErrorRatio = 0.06;
+
 // Every iBUG landmark as Candide-3 vertices with their AU displacements
 // (Candide units), built once at start-up: the 46 mapped ones
 // (config/candide3_landmarks.txt) and the 22 without a vertex as fixed

@@ -19,6 +19,11 @@ LAYOUT = struct.Struct("<d i 2f 2f B f 4f 3f 3f 68f 136f 210f 14f")
 assert LAYOUT.size == 1785
 
 
+def box_diagonal(pts):
+    xs, ys = pts[0::2], pts[1::2]
+    return ((max(xs) - min(xs)) ** 2 + (max(ys) - min(ys)) ** 2) ** 0.5
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--host", required=True)
@@ -73,7 +78,10 @@ def main():
             ((w, h) == (640.0, 480.0), "camera size"),
             (abs(right_open - (1 - d["au"]["REC"])) < 1e-3, "right eye open"),
             (abs(left_open - (1 - d["au"]["LEC"])) < 1e-3, "left eye open"),
-            (ok == 1 and err == 0.0, "success and fit error"),
+            # The device's confidence 0.8 is 1 - rms / (0.06 x the face box's
+            # diagonal): the fit error is that RMS in pixels.
+            (ok == 1 and abs(err - 0.2 * 0.06 * box_diagonal(pts)) < 1e-3 * err,
+             f"success and fit error {err}"),
             (abs(sum(q * q for q in quat) - 1) < 1e-5, "unit quaternion"),
             # The nose tip, behind OpenSeeFace's mirrored camera: negative
             # depth, about 550 mm less the nose's height, at 0.916 units a

@@ -307,6 +307,10 @@ def main():
     check(abs(a.euler[2] - b.euler[2]) < 15, f"resting Euler z {a.euler[2]} ({b.euler[2]})")
     check(a.translation[2] < 0 and 0.8 < a.translation[2] / b.translation[2] < 1.25,
           f"resting depth {a.translation[2]} (tracker {b.translation[2]})")
+    # The fit error: a real RMS in pixels, under OpenSee.cs's limit (100) and
+    # of the tracker's order on this clean face.
+    check(0 < a.fit_error < 4 * b.fit_error + 2 and a.fit_error < 100,
+          f"resting fit error {a.fit_error:.2f} px (tracker {b.fit_error:.2f})")
     flips = sum(1 for p in ours.values() if p.quaternion[0] < 0)
     check(flips == 0, f"quaternion x changes sign in {flips} of {len(ours)} frames")
     iod = math.dist(b.points[36], b.points[45])
@@ -364,6 +368,8 @@ def main():
         print(f"{name:28s} {key:24s} {o:+9.3f} {t:+9.3f}  {mark}")
     if errors:
         fail("; ".join(errors))
+    print(f"resting face: fit error {a.fit_error:.2f} px (tracker {b.fit_error:.2f}), 2-D points "
+          f"{d2:.1f} px from the tracker's, 3-D points {d3:.3f} (its eye corners {iod3:.3f} apart)")
     print(f"osf/vmc: {len(table)} readings of {len(MOTIONS)} motions read as the tracker's")
 
 

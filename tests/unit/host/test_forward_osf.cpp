@@ -4,6 +4,7 @@
 // reader does with them, and the derived points against the geometry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -119,6 +120,23 @@ TEST(OsfPacket, YawToThePersonsLeftTurnsTheEulerYaw) {
   const auto p = encode(f);
   const float ey = f32(p, osf_offset::kEuler + 4);
   EXPECT_NEAR(std::abs(ey), 0.3 * 180 / M_PI, 0.05);
+}
+
+TEST(OsfPacket, FitErrorIsTheRmsTheDevicesConfidenceStandsFor) {
+  AuFrame f = frontal();
+  f.confidence = 153;  // 0.6: rms = 0.4 x 0.06 x the landmarks' box diagonal
+  const auto p = encode(f);
+  float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+  for (std::size_t k = 0; k < 68; ++k) {
+    const float u = f32(p, osf_offset::kPoints + k * 8),
+                v = f32(p, osf_offset::kPoints + k * 8 + 4);
+    x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
+  }
+  const float diag = std::hypot(x1 - x0, y1 - y0);
+  EXPECT_GT(diag, 100.f);
+  EXPECT_NEAR(f32(p, osf_offset::kFitError), 0.4f * 0.06f * diag, 1e-3f);
+  // A perfect fit (confidence 1) is 0.
+  EXPECT_EQ(at(encode(frontal()), osf_offset::kFitError, 4), hex("00 00 00 00"));
 }
 
 TEST(OsfPacket, NoFaceMeansNoPoseAndFailureError) {

@@ -104,6 +104,11 @@ bool pointJacobian(const FitPoint& fp, const PoseRotation& rot, const FitParams&
       case ParamKind::Au: {
         Vec3q a = fp.au[p.index];
         if (p.tied >= 0) a = add(a, fp.au[p.tied]);
+        // Most AUs do not move a given vertex: 0, as project3 would give.
+        if ((a.x.raw() | a.y.raw() | a.z.raw()) == 0) {
+          out.du[k] = out.dv[k] = Q15_16{};
+          break;
+        }
         out.du[k] = project3(wu, a);
         out.dv[k] = project3(wv, a);
         break;

@@ -102,6 +102,9 @@ void NormalEquations::addResidualPair(const fixed::Q15_16* ju, fixed::Q15_16 ru,
   const int64_t r0 = ru.raw(), r1 = rv.raw();
   for (int i = 0; i < n_; ++i) {
     const int64_t a = ju[i].raw(), b = jv[i].raw();
+    // A parameter that does not move this point (most AUs, for any one
+    // landmark) adds 0 to its row: skip it, the sums are the same.
+    if ((a | b) == 0) continue;
     g_[i] += a * r0 + b * r1;
     int64_t* row = h_[i].data();
     for (int j = i; j < n_; ++j) row[j] += a * ju[j].raw() + b * jv[j].raw();
@@ -144,8 +147,10 @@ bool NormalEquations::solve(fixed::Q15_16* delta) const {
     a[p][p] = addSat(a[p][p], int64_t(kDamping * double(int64_t{1} << kWorkBits)));
   }
   // L D L^T: L unit lower triangular, stored below the diagonal; D on it.
+  // ld holds L_it D_t, the same product for every later column j, made once
+  // when L_it is known rather than for each j (the same roundings).
   std::array<int64_t, kMaxParams> d{};
-  std::array<std::array<int64_t, kMaxParams>, kMaxParams> l{};
+  std::array<std::array<int64_t, kMaxParams>, kMaxParams> l{}, ld{};
   for (int j = 0; j < m; ++j) {
     int64_t dj = a[j][j];
     for (int t = 0; t < j; ++t) dj = addSat(dj, -mulWork(mulWork(l[j][t], l[j][t]), d[t]));
@@ -156,8 +161,9 @@ bool NormalEquations::solve(fixed::Q15_16* delta) const {
     d[j] = dj;
     for (int i = j + 1; i < m; ++i) {
       int64_t s = a[i][j];
-      for (int t = 0; t < j; ++t) s = addSat(s, -mulWork(mulWork(l[i][t], d[t]), l[j][t]));
+      for (int t = 0; t < j; ++t) s = addSat(s, -mulWork(ld[i][t], l[j][t]));
       l[i][j] = divWork(s, dj);
+      ld[i][j] = mulWork(l[i][j], dj);
     }
   }
   // Solve L z = -b, D w = z, L^T y = w.

@@ -50,11 +50,23 @@ void lbpGridHistogram(std::span<const uint8_t> patch, int size, int grid, std::s
       cellOf[x] = uint8_t(c);
     }
   }
+  // A row's codes at once, lbpCode's comparisons written as plain loops over
+  // the row so that the compiler does them 16 pixels at a time (NEON, SSE2).
+  std::array<uint8_t, 256> codes{};
+  const int m = size - 2;
   for (int y = 1; y < size - 1; ++y) {
-    int16_t* rowHist = out.data() + cellOf[y] * grid * kLbpBins;
-    for (int x = 1; x < size - 1; ++x) {
-      ++rowHist[cellOf[x] * kLbpBins + kBins[lbpCode(patch, size, x, y)]];
+    const uint8_t* r0 = patch.data() + (y - 1) * size;
+    const uint8_t* r1 = r0 + size;
+    const uint8_t* r2 = r1 + size;
+    uint8_t* code = codes.data();
+    for (int i = 0; i < m; ++i) {
+      const uint8_t c = r1[i + 1];
+      code[i] = uint8_t((r0[i] >= c) | (r0[i + 1] >= c) << 1 | (r0[i + 2] >= c) << 2 |
+                        (r1[i + 2] >= c) << 3 | (r2[i + 2] >= c) << 4 | (r2[i + 1] >= c) << 5 |
+                        (r2[i] >= c) << 6 | (r1[i] >= c) << 7);
     }
+    int16_t* rowHist = out.data() + cellOf[y] * grid * kLbpBins;
+    for (int i = 0; i < m; ++i) ++rowHist[cellOf[i + 1] * kLbpBins + kBins[code[i]]];
   }
 }
 

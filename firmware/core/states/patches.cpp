@@ -27,12 +27,13 @@ fixed::Vec2<int64_t> eyeCentre(const Landmarks68& lm, int first) {
   return {roundDiv(x, 6), roundDiv(y, 6)};
 }
 
-// One bilinear sample at (x, y) in Q.32 pixels, times 2^16 (Q.16 grey).
-inline uint32_t bilinearQ16(const GreyView& frame, int64_t x, int64_t y) {
+// One bilinear sample at (x, y) in Q.32 pixels, times 2^16 (Q.16 grey), of
+// the image at `data` with rows `stride` bytes apart.
+inline uint32_t bilinearQ16(const uint8_t* data, ptrdiff_t stride, int64_t x, int64_t y) {
   const int x0 = int(x >> 32), y0 = int(y >> 32);
   const uint32_t fx = uint32_t(x >> 24) & 255, fy = uint32_t(y >> 24) & 255;
-  const uint8_t* r0 = frame.row(y0) + x0;
-  const uint8_t* r1 = r0 + frame.stride;
+  const uint8_t* r0 = data + y0 * stride + x0;
+  const uint8_t* r1 = r0 + stride;
   const uint32_t top = r0[0] * (256 - fx) + r0[1] * fx;
   const uint32_t bottom = r1[0] * (256 - fx) + r1[1] * fx;
   return top * (256 - fy) + bottom * fy;
@@ -46,6 +47,10 @@ template <int K>
 void sampleGrid(const GreyView& frame, int n, const int64_t* ax, const int64_t* ay,
                 const int64_t* bx, const int64_t* by, int64_t ox, int64_t oy, uint8_t* out) {
   constexpr int kShift = K == 1 ? 16 : 18;
+  // In locals: the patch's byte stores could alias the view's fields, which
+  // the compiler would then read again for every sample.
+  const uint8_t* data = frame.data;
+  const ptrdiff_t stride = frame.stride;
   for (int j = 0; j < n; ++j) {
     int64_t rowX[K], rowY[K];
     for (int sj = 0; sj < K; ++sj) {
@@ -56,7 +61,7 @@ void sampleGrid(const GreyView& frame, int n, const int64_t* ax, const int64_t* 
       uint32_t sum = 0;  // Q.16 grey, at most 4 samples * 255 * 2^16 < 2^26
       for (int sj = 0; sj < K; ++sj)
         for (int si = 0; si < K; ++si)
-          sum += bilinearQ16(frame, rowX[sj] + ax[i * K + si], rowY[sj] + ay[i * K + si]);
+          sum += bilinearQ16(data, stride, rowX[sj] + ax[i * K + si], rowY[sj] + ay[i * K + si]);
       const uint32_t v = (sum + (1u << (kShift - 1))) >> kShift;
       out[j * n + i] = uint8_t(v > 255 ? 255 : v);
     }

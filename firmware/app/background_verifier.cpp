@@ -46,7 +46,7 @@ uint64_t BackgroundVerifier::submit(const GreyView& region, int32_t expectedWidt
   return ticket;
 }
 
-std::optional<bool> BackgroundVerifier::answer(uint64_t ticket) {
+std::optional<pipeline::DetectorAnswer> BackgroundVerifier::answer(uint64_t ticket) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (ticket == 0 || answered_ != ticket) return std::nullopt;
   answered_ = 0;
@@ -72,14 +72,18 @@ void BackgroundVerifier::run() {
     const int32_t expected = expectedWidth_;
     lock.unlock();
     // submit() leaves the buffer alone while busy_: no lock needed to read it.
-    bool found = false;
+    pipeline::DetectorAnswer a;
     try {
-      found = detector_->detect(region, expected).has_value();
+      const std::optional<PixelBox> box = detector_->detect(region, expected);
+      a.found = box.has_value();
+      if (box) a.box = *box;
     } catch (...) {
-      found = true;  // a detector that fails says nothing against the face
+      // A detector that fails says nothing against a tracked face, and finds
+      // none in a search.
+      a.found = expected > 0;
     }
     lock.lock();
-    answer_ = found;
+    answer_ = a;
     answered_ = ticket;
     running_ = false;
     busy_ = false;

@@ -1,7 +1,8 @@
 #pragma once
-// The re-check of a tracked face off the frame path: a worker thread with a
-// detector of its own (pipeline::FaceVerifier). submit() copies the search
-// region into the worker's buffer and returns; the worker runs the detector
+// The re-check of a tracked face, and the search for one when none is
+// tracked, off the frame path: a worker thread with a detector of its own
+// (pipeline::FaceVerifier). submit() copies the region (the frame, for a
+// search) into the worker's buffer and returns; the worker runs the detector
 // and leaves the answer for a later frame. One check at a time: a submit()
 // while one runs is refused (ticket 0) and the pipeline asks again later, so
 // a slow detector delays only its own answer, never a frame. The destructor
@@ -29,7 +30,7 @@ class BackgroundVerifier final : public pipeline::FaceVerifier {
   BackgroundVerifier& operator=(const BackgroundVerifier&) = delete;
 
   uint64_t submit(const GreyView& region, int32_t expectedWidth) override;
-  std::optional<bool> answer(uint64_t ticket) override;
+  std::optional<pipeline::DetectorAnswer> answer(uint64_t ticket) override;
 
   // Checks finished so far (for statistics and tests).
   uint64_t checksDone() const;
@@ -45,7 +46,7 @@ class BackgroundVerifier final : public pipeline::FaceVerifier {
   bool running_ = false;   // the worker is checking it
   uint64_t ticket_ = 0;    // the last ticket handed out
   uint64_t answered_ = 0;  // the ticket whose answer is in, 0: none
-  bool answer_ = false;
+  pipeline::DetectorAnswer answer_;
   uint64_t done_ = 0;
   std::vector<uint8_t> pixels_;  // the region, rows packed
   int width_ = 0, height_ = 0;

@@ -295,11 +295,14 @@ int main(int argc, char** argv) {
     if (out.facePresent()) ++stats.faces;
     emit(out);
     // A camera's timestamp is when the driver had the frame; a file's frame
-    // is "captured" when next() starts decoding it (--realtime sleeps in
-    // between on a file: no latency sample then).
+    // is "captured" when next() starts decoding it, or with --realtime when
+    // it is due (decoded before, as a camera delivers a finished frame; a
+    // decode that runs late counts, as a camera's queue would).
     if (source.monotonicTimestamps()) {
       stats.latencyUs.add(int64_t(monotonicNowUs() - frame.captureTimeUs));
-    } else if (!cfg.realtime) {
+    } else if (cfg.realtime && source.fps() > 0) {
+      stats.latencyUs.add(nowUs() - (start + int64_t(frame.captureTimeUs)));
+    } else {
       stats.latencyUs.add(nowUs() - t0);
     }
     const int64_t done = nowUs();

@@ -43,7 +43,7 @@ void residentMiB(double& rss, double& peak) {
 void printStats(const DeviceStats& s, double seconds, bool final) {
   double rss = 0, peak = 0;
   residentMiB(rss, peak);
-  char latency[96] = "n/a (a --realtime file has no capture clock)";
+  char latency[96] = "n/a (no frame yet)";
   if (s.latencyUs.count()) {
     std::snprintf(latency, sizeof latency, "median %.2f ms, p99 %.2f ms",
                   s.latencyUs.quantileMs(0.5), s.latencyUs.quantileMs(0.99));

@@ -114,6 +114,10 @@ AuFrame Pipeline::process(const GreyView& frame, uint64_t captureTimeUs) {
     pendingCheck_ = 0;  // an answer about the face that went is not wanted
     tracked_ = false;
     resetFace();
+  }
+  if (!face && verifier_) {
+    face = acquireInBackground(frame, r);
+  } else if (!face) {
     const int64_t t0 = nowUs();
     const std::optional<PixelBox> box = detector_.detect(frame, 0);
     times_.detectUs = nowUs() - t0;
@@ -160,11 +164,11 @@ GreyView searchRegion(const GreyView& g, const PixelBox& box) {
 
 bool Pipeline::verifyInBackground(const GreyView& g, const PixelBox& box) {
   if (pendingCheck_ != 0) {
-    const std::optional<bool> there = verifier_->answer(pendingCheck_);
+    const std::optional<DetectorAnswer> there = verifier_->answer(pendingCheck_);
     if (!there) return true;  // still running: keep tracking
     pendingCheck_ = 0;
     ++detectorRuns_;
-    if (!*there) return false;
+    if (!there->found) return false;
   }
   if (++framesSinceVerify_ >= options_.verifyEveryFrames) {
     const int64_t t0 = nowUs();
@@ -173,6 +177,34 @@ bool Pipeline::verifyInBackground(const GreyView& g, const PixelBox& box) {
     if (pendingCheck_ != 0) framesSinceVerify_ = 0;
   }
   return true;
+}
+
+bool Pipeline::acquireInBackground(const GreyView& frame, FaceFit& out) {
+  bool face = false;
+  if (pendingSearch_ != 0) {
+    const std::optional<DetectorAnswer> a = verifier_->answer(pendingSearch_);
+    if (a) {
+      pendingSearch_ = 0;
+      ++detectorRuns_;
+      if (a->found) {
+        // The box is a frame or a few old; the landmark stage re-boxes the
+        // face from its own first prediction, as it does a detector's box.
+        const int64_t t0 = nowUs();
+        const LandmarkResult lm = landmarks_.start(frame, a->box);
+        times_.landmarksUs += nowUs() - t0;
+        face = lm.found && fitFace(frame, lm, out);
+      }
+    }
+  }
+  if (!face && pendingSearch_ == 0) {
+    // 0 while a re-check of the face just lost still runs: the next frame
+    // asks again.
+    const int64_t t0 = nowUs();
+    pendingSearch_ = verifier_->submit(frame, 0);
+    times_.detectUs += nowUs() - t0;  // the hand-over only
+  }
+  if (face) framesSinceVerify_ = 0;
+  return face;
 }
 
 bool Pipeline::verifyTracked(const GreyView& g, const PixelBox& box) {

@@ -6,7 +6,10 @@
 //              or, with a verifier, verifier.submit(region) and a later frame's
 //              verifier.answer() (the check off the frame path)
 //              landmarks.track(frame)
-//     else     detector.detect(frame) -> landmarks.start(frame, box)
+//     else     detector.detect(frame) -> landmarks.start(frame, box), or, with a
+//              verifier, verifier.submit(frame) and, when a later frame's
+//              verifier.answer() has a box, landmarks.start(that frame, box):
+//              no frame waits for the search (no face until it answers)
 //     states.process(frame, landmarks)     the face states, and which are sure
 //     fit.fit(landmarks, states)           AUs and head pose
 //     lost?    error > lostErrorPpm of the face's size: reset, no face
@@ -90,6 +93,9 @@ class Pipeline {
   bool verifyTracked(const GreyView& frame, const PixelBox& box);
   // The verifier's side: false when an answer says the face went.
   bool verifyInBackground(const GreyView& frame, const PixelBox& box);
+  // The search for a face by the verifier: true when its answer, in by this
+  // frame, led to a face in it (fitted into `out`).
+  bool acquireInBackground(const GreyView& frame, FaceFit& out);
   void resetFace();
   AuFrame noFace(uint64_t captureTimeUs);
 
@@ -98,7 +104,8 @@ class Pipeline {
   FitStage& fit_;
   states::StateRecogniser* states_;
   FaceVerifier* verifier_;
-  uint64_t pendingCheck_ = 0;  // the verifier's ticket in flight, 0: none
+  uint64_t pendingCheck_ = 0;   // the verifier's re-check in flight, 0: none
+  uint64_t pendingSearch_ = 0;  // its search for a face in flight, 0: none
   PipelineOptions options_;
   anim::AuSmoother smoother_;
   bool tracked_ = false;

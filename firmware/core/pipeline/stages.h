@@ -28,20 +28,27 @@ class FaceDetector {
   virtual std::optional<PixelBox> detect(const GreyView& frame, int32_t expectedWidth) = 0;
 };
 
-// Re-checks a tracked face off the frame path (in mien-device, a worker
-// thread with its own cascade): submit() hands a region over and returns at
-// once; the answer comes in a later frame. The pipeline keeps at most one
-// check in flight, so a slow detector never holds up a tracked frame.
+// Re-checks a tracked face, and searches for one when none is tracked, off
+// the frame path (in mien-device, a worker thread with its own cascade):
+// submit() hands a region over and returns at once; the answer comes in a
+// later frame. The pipeline keeps at most one check or search in flight, so
+// a slow detector never holds up a frame.
+struct DetectorAnswer {
+  bool found = false;  // a face is there
+  PixelBox box;        // where, in the submitted region's pixels (found only)
+};
+
 class FaceVerifier {
  public:
   virtual ~FaceVerifier() = default;
-  // Starts a check for a face about expectedWidth wide in `region`, which
-  // the verifier copies before returning. A ticket (> 0), or 0 when a check
-  // is still running (ask again in a later frame).
+  // Starts a re-check for a face about expectedWidth wide in `region`, or
+  // with expectedWidth 0 a search of the whole region (the frame) for the
+  // largest face; the verifier copies the region before returning. A ticket
+  // (> 0), or 0 when a check is still running (ask again in a later frame).
   virtual uint64_t submit(const GreyView& region, int32_t expectedWidth) = 0;
-  // The answer for `ticket` once it is in (true: the face is there), then
-  // forgotten; none while the check runs.
-  virtual std::optional<bool> answer(uint64_t ticket) = 0;
+  // The answer for `ticket` once it is in, then forgotten; none while the
+  // check runs.
+  virtual std::optional<DetectorAnswer> answer(uint64_t ticket) = 0;
 };
 
 struct LandmarkResult {

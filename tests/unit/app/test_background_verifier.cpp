@@ -1,8 +1,9 @@
-// The detector's re-check on its worker thread (BackgroundVerifier): a
-// detector that does not return holds up no tracked frame, one check at a
-// time, the answer arrives once it is done, and the worker shuts down
-// cleanly. No timing is asserted: the slow detector blocks until the test
-// lets it go, so a pipeline that waited for it could not finish its frames.
+// The detector's re-check and search on its worker thread
+// (BackgroundVerifier): a detector that does not return holds up no frame,
+// tracked or searching, one check at a time, the answer (with the box a
+// search found) arrives once it is done, and the worker shuts down cleanly. No timing is asserted:
+// the slow detector blocks until the test lets it go, so a pipeline that waited for it could not
+// finish its frames.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -29,8 +30,12 @@ class BlockingDetector final : public pipeline::FaceDetector {
     int entered = 0, left = 0;
     bool timedOut = false;
   };
-  explicit BlockingDetector(Gate& g) : gate_(g) {}
-  std::optional<PixelBox> detect(const GreyView&, int32_t) override {
+  // blockSearches: a search (expectedWidth 0) blocks too, then finds the
+  // face; otherwise it finds it at once. A re-check always blocks.
+  explicit BlockingDetector(Gate& g, bool blockSearches = false)
+      : gate_(g), blockSearches_(blockSearches) {}
+  std::optional<PixelBox> detect(const GreyView&, int32_t expectedWidth) override {
+    if (expectedWidth == 0 && !blockSearches_) return PixelBox{100, 80, 196, 200};
     std::unique_lock<std::mutex> lock(gate_.m);
     ++gate_.entered;
     gate_.cv.notify_all();
@@ -38,11 +43,13 @@ class BlockingDetector final : public pipeline::FaceDetector {
       gate_.timedOut = true;
     }
     ++gate_.left;
+    if (expectedWidth == 0) return PixelBox{100, 80, 196, 200};  // the search finds it
     return std::nullopt;  // "no face": the pipeline drops it when the answer lands
   }
 
  private:
   Gate& gate_;
+  bool blockSearches_;
 };
 
 void release(BlockingDetector::Gate& g) {
@@ -74,9 +81,9 @@ TEST(BackgroundVerifier, OneCheckAtATimeAndTheAnswerArrivesWhenDone) {
   EXPECT_FALSE(v.answer(t1).has_value());
   release(gate);
   ASSERT_TRUE(eventually([&] { return v.checksDone() == 1; }));
-  const std::optional<bool> a = v.answer(t1);
+  const std::optional<pipeline::DetectorAnswer> a = v.answer(t1);
   ASSERT_TRUE(a.has_value());
-  EXPECT_FALSE(*a);
+  EXPECT_FALSE(a->found);
   EXPECT_FALSE(v.answer(t1).has_value());  // given once
   EXPECT_FALSE(gate.timedOut);
   const uint64_t t2 = v.submit(region, 30);
@@ -97,15 +104,18 @@ TEST(BackgroundVerifier, ASlowDetectorNeverDelaysATrackedFrame) {
     pipeline::Pipeline p(detector, landmarks, fit, nullptr, o, &v);
     std::vector<uint8_t> px(320 * 240, 128);
     const GreyView frame{px.data(), 320, 240, 320};
-    ASSERT_TRUE(p.process(frame, 0).facePresent());
+    // The search (which this detector answers at once) starts the face.
+    EXPECT_FALSE(p.process(frame, 0).facePresent());
+    ASSERT_TRUE(eventually([&] { return v.checksDone() == 1; }));
     ASSERT_TRUE(p.process(frame, 1).facePresent());
-    ASSERT_TRUE(p.process(frame, 2).facePresent());  // the check goes out here
+    ASSERT_TRUE(p.process(frame, 2).facePresent());
+    ASSERT_TRUE(p.process(frame, 3).facePresent());  // the check goes out here
     ASSERT_TRUE(eventually([&] {
       std::lock_guard<std::mutex> l(gate.m);
       return gate.entered == 1;
     }));
     // The worker is stuck in the detector; 200 tracked frames go through.
-    for (int t = 3; t < 203; ++t) {
+    for (int t = 4; t < 204; ++t) {
       if (p.process(frame, uint64_t(t)).facePresent()) ++framesWhileBlocked;
     }
     {
@@ -113,15 +123,47 @@ TEST(BackgroundVerifier, ASlowDetectorNeverDelaysATrackedFrame) {
       EXPECT_EQ(gate.left, 0);  // still blocked all along
     }
     release(gate);
-    ASSERT_TRUE(eventually([&] { return v.checksDone() == 1; }));
-    // Its "no face" lands in the next frame: the face is dropped there, and
-    // the fake detector's full search finds it again.
-    const int searches = detector.searches;
-    EXPECT_TRUE(p.process(frame, 203).facePresent());
-    EXPECT_EQ(detector.searches, searches + 1);
-  }  // the worker stops here (it is idle)
+    ASSERT_TRUE(eventually([&] { return v.checksDone() == 2; }));
+    // Its "no face" lands in the next frame: the face is dropped there and
+    // the search goes to the worker, which finds it for a later frame.
+    EXPECT_FALSE(p.process(frame, 204).facePresent());
+    ASSERT_TRUE(eventually([&] { return v.checksDone() == 3; }));
+    EXPECT_TRUE(p.process(frame, 205).facePresent());
+    EXPECT_EQ(detector.searches, 0);  // the frame path's own detector never ran
+  }                                   // the worker stops here (it is idle)
   EXPECT_EQ(framesWhileBlocked, 200);
   EXPECT_EQ(detector.rechecks, 0);
+  EXPECT_FALSE(gate.timedOut);
+}
+
+TEST(BackgroundVerifier, ASlowSearchNeverDelaysAFrame) {
+  BlockingDetector::Gate gate;
+  pipeline::testing::FakeDetector detector;
+  pipeline::testing::FakeLandmarks landmarks;
+  pipeline::testing::FakeFit fit;
+  int framesWhileBlocked = 0;
+  {
+    BackgroundVerifier v(std::make_unique<BlockingDetector>(gate, true));
+    pipeline::Pipeline p(detector, landmarks, fit, nullptr, pipeline::PipelineOptions{}, &v);
+    std::vector<uint8_t> px(320 * 240, 128);
+    const GreyView frame{px.data(), 320, 240, 320};
+    EXPECT_FALSE(p.process(frame, 0).facePresent());  // the search goes out
+    ASSERT_TRUE(eventually([&] {
+      std::lock_guard<std::mutex> l(gate.m);
+      return gate.entered == 1;
+    }));
+    // The search is stuck; 200 frames go out without a face, none waits.
+    for (int t = 1; t < 201; ++t) {
+      if (!p.process(frame, uint64_t(t)).facePresent()) ++framesWhileBlocked;
+    }
+    release(gate);
+    ASSERT_TRUE(eventually([&] { return v.checksDone() == 1; }));
+    // Its box starts the face in the next frame.
+    EXPECT_TRUE(p.process(frame, 201).facePresent());
+    EXPECT_EQ(landmarks.starts, 1);
+    EXPECT_EQ(detector.searches, 0);
+  }
+  EXPECT_EQ(framesWhileBlocked, 200);
   EXPECT_FALSE(gate.timedOut);
 }
 

@@ -61,22 +61,24 @@ class FakeFit final : public FitStage {
   bool shapeFrozen() const override { return false; }
 };
 
-// Answers only when the test says: give(answer) answers the check in flight.
+// Answers only when the test says: give(answer) answers the check or search
+// in flight (a search's face is at `box`).
 class HeldVerifier final : public FaceVerifier {
  public:
-  uint64_t submit(const GreyView& region, int32_t) override {
+  uint64_t submit(const GreyView& region, int32_t expectedWidth) override {
     if (pending != 0) {
       ++refused;
       return 0;
     }
     regions.push_back(region.width);
+    ++(expectedWidth > 0 ? rechecks : searches);
     pending = ++tickets;
     return pending;
   }
-  std::optional<bool> answer(uint64_t ticket) override {
+  std::optional<DetectorAnswer> answer(uint64_t ticket) override {
     if (ticket != answered || ticket == 0) return std::nullopt;
     answered = 0;
-    return result;
+    return DetectorAnswer{result, box};
   }
   void give(bool faceThere) {
     answered = pending;
@@ -85,7 +87,8 @@ class HeldVerifier final : public FaceVerifier {
   }
   uint64_t tickets = 0, pending = 0, answered = 0;
   bool result = true;
-  int refused = 0;
+  PixelBox box{100, 80, 196, 200};
+  int refused = 0, searches = 0, rechecks = 0;
   std::vector<int> regions;  // widths of the regions submitted
 };
 

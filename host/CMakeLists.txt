@@ -6,7 +6,8 @@ target_include_directories(mien_host_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config)
 
 # mien::rig — AUs to the 16 blendshape weights and the 52 ARKit names (std only).
-add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp)
+add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp
+  rig/vrm_presets.cpp)
 add_library(mien::rig ALIAS mien_rig)
 target_include_directories(mien_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_rig PUBLIC mien::core)

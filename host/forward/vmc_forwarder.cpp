@@ -5,8 +5,8 @@
 #include <array>
 
 #include "forward/head_rotation.h"
-#include "forward/vrm_presets.h"
 #include "link/udp.h"
+#include "rig/vrm_presets.h"
 
 namespace mien::forward {
 
@@ -32,7 +32,7 @@ std::vector<std::string_view> blendNames(BlendNames names) {
   if (names == BlendNames::Arkit) {
     out.assign(rig::kArkitNames.begin(), rig::kArkitNames.end());
   } else {
-    for (const VrmPreset& p : kVrmPresets) out.push_back(p.name);
+    for (const rig::VrmPreset& p : rig::kVrmPresets) out.push_back(p.name);
   }
   return out;
 }
@@ -159,8 +159,8 @@ bool VmcForwarder::send(const RiggedFrame& in) {
       *lo_->blendValues[i] = in.arkit[lo_->source[i]];
     }
   } else {
-    const VrmWeights w = vrmWeights(in.targets);
-    for (std::size_t i = 0; i < kVrmPresetCount; ++i) *lo_->blendValues[i] = w[lo_->source[i]];
+    const rig::VrmWeights w = rig::vrmWeights(in.targets);
+    for (std::size_t i = 0; i < rig::kVrmPresetCount; ++i) *lo_->blendValues[i] = w[lo_->source[i]];
   }
   std::size_t size = buffer_.size();
   if (!lo_bundle_serialise(lo_->bundle, buffer_.data(), &size) || size != buffer_.size()) {
@@ -173,16 +173,6 @@ bool VmcForwarder::send(const RiggedFrame& in) {
   }
   ++sent_;
   return true;
-}
-
-VrmWeights vrmWeights(const rig::TargetWeights& w) {
-  VrmWeights out{};
-  for (std::size_t i = 0; i < kVrmPresetCount; ++i) {
-    float s = 0;
-    for (const VrmTerm& t : kVrmPresets[i].terms) s += t.coefficient * w[rig::index(t.target)];
-    out[i] = s < 0 ? 0 : (s > 1 ? 1 : s);
-  }
-  return out;
 }
 
 }  // namespace mien::forward

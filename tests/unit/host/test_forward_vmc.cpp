@@ -10,9 +10,9 @@
 
 #include "forward/head_rotation.h"
 #include "forward/vmc_forwarder.h"
-#include "forward/vrm_presets.h"
 #include "link/udp.h"
 #include "rig/arkit_map.h"
+#include "rig/vrm_presets.h"
 
 namespace {
 
@@ -169,11 +169,11 @@ TEST(VmcForwarder, ValuesChangeFromFrameToFrame) {
 TEST(VmcForwarder, VrmPresetsInOrder) {
   Loop loop(BlendNames::Vrm);
   const auto msgs = loop.roundTrip(smiling(), arkitMap());
-  ASSERT_EQ(msgs.size(), 3u + kVrmPresetCount + 1u);
+  ASSERT_EQ(msgs.size(), 3u + rig::kVrmPresetCount + 1u);
   const char* names[] = {"Blink_L", "Blink_R", "Joy", "Angry", "Sorrow", "Fun",
                          "A",       "I",       "U",   "E",     "O"};
   std::vector<float> v;
-  for (std::size_t i = 0; i < kVrmPresetCount; ++i) {
+  for (std::size_t i = 0; i < rig::kVrmPresetCount; ++i) {
     EXPECT_EQ(msgs[3 + i].strings[0], names[i]);
     v.push_back(msgs[3 + i].floats[0]);
   }

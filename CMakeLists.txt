@@ -41,6 +41,15 @@ endif()
 if(nlohmann_json_FOUND)
   add_subdirectory(host/replay)
 endif()
+# Avatars (host/avatar, on glm and tinygltf): core-only builds take the
+# loader where both are found, for its fuzzer.
+if(MIEN_CORE_ONLY)
+  find_package(glm QUIET)
+  find_package(TinyGLTF QUIET)
+  if(glm_FOUND AND TinyGLTF_FOUND)
+    add_subdirectory(host/avatar)
+  endif()
+endif()
 # The other parsers of outside input (device config, emulated-camera
 # scripts, authenticated packets) need toml++ and libsodium only: core-only
 # builds take them where both are found.

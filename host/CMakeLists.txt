@@ -13,15 +13,10 @@ target_include_directories(mien_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_rig PUBLIC mien::core)
 target_compile_definitions(mien_rig PUBLIC MIEN_DEFAULT_RIG_DIR="${PROJECT_SOURCE_DIR}/config/rig")
 
-# mien::avatar — glTF 2.0 avatars (tinygltf) with named morph targets.
+# mien::avatar (host/avatar/CMakeLists.txt): glTF 2.0 and VRM avatars.
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
-add_library(mien_avatar STATIC avatar/avatar.cpp)
-add_library(mien::avatar ALIAS mien_avatar)
-target_include_directories(mien_avatar PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_avatar PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF)
-target_compile_definitions(mien_avatar PUBLIC
-  MIEN_DEFAULT_AVATAR_DIR="${PROJECT_SOURCE_DIR}/config/avatars")
+add_subdirectory(avatar)
 
 # mien::render — OSMesa offscreen and GLFW window over one GL 3.1 drawing
 # path; knows nothing of receivers (the emulated camera and tools link it).
@@ -29,7 +24,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(glfw3 REQUIRED)
 add_library(mien_render STATIC render/renderer.cpp render/osmesa_context.cpp
-  render/glfw_context.cpp render/frame_output.cpp render/puppet.cpp render/avatar_output.cpp)
+  render/glfw_context.cpp render/frame_output.cpp render/puppet.cpp render/avatar_output.cpp
+  render/expression_driver.cpp)
 add_library(mien::render ALIAS mien_render)
 target_include_directories(mien_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_render PUBLIC mien::avatar mien::rig PRIVATE PkgConfig::OSMESA glfw ${OpenCV_LIBS})

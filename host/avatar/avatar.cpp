@@ -3,6 +3,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -170,16 +171,23 @@ glm::mat4 nodeMatrix(const tinygltf::Node& n) {
   return m;
 }
 
-std::vector<std::string> meshTargetNames(const tinygltf::Mesh& mesh, std::size_t targetCount) {
+std::vector<std::string> meshTargetNames(const tinygltf::Mesh& mesh, std::size_t targetCount,
+                                         int meshIndex) {
   std::vector<std::string> names;
   const tinygltf::Value* list = nullptr;
-  if (mesh.extras.Has("targetNames")) list = &mesh.extras.Get("targetNames");
+  if (mesh.extras.Has("targetNames")) {
+    list = &mesh.extras.Get("targetNames");
+  } else if (!mesh.primitives.empty() && mesh.primitives[0].extras.Has("targetNames")) {
+    list = &mesh.primitives[0].extras.Get("targetNames");  // where VRM exporters put them
+  }
   for (std::size_t i = 0; i < targetCount; ++i) {
     std::string n;
     if (list && list->IsArray() && i < list->ArrayLen() && list->Get(int(i)).IsString()) {
       n = list->Get(int(i)).Get<std::string>();
     }
-    names.push_back(n.empty() ? "target" + std::to_string(i) : n);
+    // Unnamed: named after its mesh, so that two meshes' targets stay apart.
+    names.push_back(n.empty() ? "mesh" + std::to_string(meshIndex) + ".target" + std::to_string(i)
+                              : n);
   }
   return names;
 }
@@ -189,6 +197,9 @@ struct Loader {
   std::string_view source;
   Avatar& out;
   std::vector<int> imageOfTexture;  // glTF image index -> Avatar::images index
+  // glTF mesh index -> the Avatar::targetNames slot of each of its targets
+  // (VRM expressions bind a mesh's target by its index).
+  std::vector<std::vector<std::size_t>> slotsOfMesh;
   int depth = 0;
 
   int textureFor(int materialIndex, glm::vec4& baseColor) {
@@ -229,10 +240,11 @@ struct Loader {
     return imageOfTexture[std::size_t(img)];
   }
 
-  void addMesh(const tinygltf::Mesh& mesh, const glm::mat4& world) {
+  void addMesh(int meshIndex, const glm::mat4& world) {
+    const tinygltf::Mesh& mesh = m.meshes[std::size_t(meshIndex)];
     std::size_t targetCount = 0;
     for (const auto& p : mesh.primitives) targetCount = std::max(targetCount, p.targets.size());
-    const auto names = meshTargetNames(mesh, targetCount);
+    const auto names = meshTargetNames(mesh, targetCount, meshIndex);
     // Slot of each of this mesh's targets among the avatar's (by name, so two
     // meshes with a "jawOpen" each share one weight).
     std::vector<std::size_t> slot(targetCount);
@@ -244,6 +256,7 @@ struct Loader {
         for (auto& prim : out.primitives) prim.targetPositions.emplace_back();
       }
     }
+    slotsOfMesh[std::size_t(meshIndex)] = slot;
     const glm::mat3 linear(world);
     const glm::mat3 normalMat = glm::transpose(glm::inverse(linear));
     for (const auto& gp : mesh.primitives) {
@@ -316,12 +329,171 @@ struct Loader {
     const glm::mat4 world = parent * nodeMatrix(node);
     if (node.mesh >= 0) {
       if (std::size_t(node.mesh) >= m.meshes.size()) fail(source, "node refers to a missing mesh");
-      addMesh(m.meshes[std::size_t(node.mesh)], world);
+      addMesh(node.mesh, world);
     }
     for (int c : node.children) addNode(c, world);
     --depth;
   }
 };
+
+// --- VRM (docs/avatars.md) ---
+
+// VRM 0.x's presets by VRM 1.0's names.
+std::string vrm10Name(const std::string& preset0x, const std::string& groupName) {
+  static const std::pair<const char*, const char*> kMap[] = {{"a", "aa"},
+                                                             {"i", "ih"},
+                                                             {"u", "ou"},
+                                                             {"e", "ee"},
+                                                             {"o", "oh"},
+                                                             {"joy", "happy"},
+                                                             {"angry", "angry"},
+                                                             {"sorrow", "sad"},
+                                                             {"fun", "relaxed"},
+                                                             {"blink", "blink"},
+                                                             {"blink_l", "blinkLeft"},
+                                                             {"blink_r", "blinkRight"},
+                                                             {"lookup", "lookUp"},
+                                                             {"lookdown", "lookDown"},
+                                                             {"lookleft", "lookLeft"},
+                                                             {"lookright", "lookRight"},
+                                                             {"neutral", "neutral"}};
+  std::string p = preset0x;
+  for (char& c : p) c = char(std::tolower(static_cast<unsigned char>(c)));
+  for (const auto& [from, to] : kMap) {
+    if (p == from) return to;
+  }
+  return groupName;  // "unknown" and custom groups keep their own name
+}
+
+double number(const tinygltf::Value& v, std::string_view source, const std::string& field) {
+  if (!v.IsNumber()) fail(source, field + " is not a number");
+  const double d = v.GetNumberAsDouble();
+  if (!std::isfinite(d)) fail(source, field + " is not finite");
+  return d;
+}
+
+int index(const tinygltf::Value& v, std::string_view source, const std::string& field) {
+  const double d = number(v, source, field);
+  if (d < 0 || d > 1e9 || d != std::floor(d)) fail(source, field + " is not an index");
+  return int(d);
+}
+
+ExpressionOverride overrideMode(const tinygltf::Value& e, const char* key, std::string_view source,
+                                const std::string& field) {
+  if (!e.Has(key)) return ExpressionOverride::None;
+  const tinygltf::Value& v = e.Get(key);
+  const std::string s = v.IsString() ? v.Get<std::string>() : "";
+  if (s == "none") return ExpressionOverride::None;
+  if (s == "block") return ExpressionOverride::Block;
+  if (s == "blend") return ExpressionOverride::Blend;
+  fail(source, field + "." + key + " must be none, block or blend");
+}
+
+// The avatar slot of target `target` of glTF mesh `mesh`, checked.
+std::size_t bindSlot(const Loader& l, int mesh, int target, const std::string& field) {
+  if (std::size_t(mesh) >= l.slotsOfMesh.size()) {
+    fail(l.source, field + ": mesh " + std::to_string(mesh) + " does not exist");
+  }
+  const auto& slots = l.slotsOfMesh[std::size_t(mesh)];
+  if (std::size_t(target) >= slots.size()) {
+    fail(l.source, field + ": mesh " + std::to_string(mesh) + " has no morph target " +
+                       std::to_string(target) + " (it has " + std::to_string(slots.size()) + ")");
+  }
+  return slots[std::size_t(target)];
+}
+
+void readVrm0(Loader& l, const tinygltf::Value& vrm) {
+  l.out.vrm = "0.x";
+  if (!vrm.Has("blendShapeMaster")) return;
+  const tinygltf::Value& groups = vrm.Get("blendShapeMaster").Get("blendShapeGroups");
+  if (!groups.IsArray()) return;
+  for (std::size_t g = 0; g < groups.ArrayLen(); ++g) {
+    const tinygltf::Value& grp = groups.Get(int(g));
+    const std::string field = "VRM blendShapeGroups[" + std::to_string(g) + "]";
+    Expression e;
+    const std::string name = grp.Has("name") && grp.Get("name").IsString()
+                                 ? grp.Get("name").Get<std::string>()
+                                 : "group" + std::to_string(g);
+    const std::string preset = grp.Has("presetName") && grp.Get("presetName").IsString()
+                                   ? grp.Get("presetName").Get<std::string>()
+                                   : "unknown";
+    e.name = vrm10Name(preset, name);
+    e.isBinary =
+        grp.Has("isBinary") && grp.Get("isBinary").IsBool() && grp.Get("isBinary").Get<bool>();
+    const tinygltf::Value& binds = grp.Get("binds");
+    for (std::size_t b = 0; binds.IsArray() && b < binds.ArrayLen(); ++b) {
+      const tinygltf::Value& bind = binds.Get(int(b));
+      const std::string bf = field + ".binds[" + std::to_string(b) + "]";
+      const int mesh = index(bind.Get("mesh"), l.source, bf + ".mesh");
+      const int target = index(bind.Get("index"), l.source, bf + ".index");
+      const double w = number(bind.Get("weight"), l.source, bf + ".weight");  // 0..100
+      if (w < 0 || w > 100) fail(l.source, bf + ".weight must be in [0, 100]");
+      e.binds.push_back({bindSlot(l, mesh, target, bf), float(w / 100.0)});
+    }
+    l.out.expressions.push_back(std::move(e));
+  }
+}
+
+void readVrm1Expression(Loader& l, const std::string& name, const tinygltf::Value& v,
+                        const std::string& field) {
+  Expression e;
+  e.name = name;
+  if (!v.IsObject()) fail(l.source, field + " is not an object");
+  e.isBinary = v.Has("isBinary") && v.Get("isBinary").IsBool() && v.Get("isBinary").Get<bool>();
+  e.overrideBlink = overrideMode(v, "overrideBlink", l.source, field);
+  e.overrideLookAt = overrideMode(v, "overrideLookAt", l.source, field);
+  e.overrideMouth = overrideMode(v, "overrideMouth", l.source, field);
+  const tinygltf::Value& binds = v.Get("morphTargetBinds");
+  for (std::size_t b = 0; binds.IsArray() && b < binds.ArrayLen(); ++b) {
+    const tinygltf::Value& bind = binds.Get(int(b));
+    const std::string bf = field + ".morphTargetBinds[" + std::to_string(b) + "]";
+    const int node = index(bind.Get("node"), l.source, bf + ".node");
+    if (std::size_t(node) >= l.m.nodes.size() || l.m.nodes[std::size_t(node)].mesh < 0) {
+      fail(l.source, bf + ": node " + std::to_string(node) + " has no mesh");
+    }
+    const int target = index(bind.Get("index"), l.source, bf + ".index");
+    const double w = number(bind.Get("weight"), l.source, bf + ".weight");  // 0..1
+    if (w < 0 || w > 1) fail(l.source, bf + ".weight must be in [0, 1]");
+    e.binds.push_back({bindSlot(l, l.m.nodes[std::size_t(node)].mesh, target, bf), float(w)});
+  }
+  l.out.expressions.push_back(std::move(e));
+}
+
+void readVrm1(Loader& l, const tinygltf::Value& vrm) {
+  l.out.vrm = "1.0";
+  if (!vrm.Has("expressions")) return;
+  const tinygltf::Value& ex = vrm.Get("expressions");
+  for (const char* kind : {"preset", "custom"}) {
+    if (!ex.Has(kind) || !ex.Get(kind).IsObject()) continue;
+    const tinygltf::Value& set = ex.Get(kind);
+    for (const std::string& key : set.Keys()) {
+      readVrm1Expression(l, key, set.Get(key),
+                         std::string("VRMC_vrm expressions.") + kind + "." + key);
+    }
+  }
+}
+
+// VRM 0.x models face -z (VRM 1.0 and the renderer: +z): half a turn about y.
+void turnAround(Avatar& a) {
+  auto turn = [](glm::vec3& v) { v = glm::vec3(-v.x, v.y, -v.z); };
+  for (auto& p : a.primitives) {
+    for (auto& v : p.positions) turn(v);
+    for (auto& v : p.normals) turn(v);
+    for (auto& t : p.targetPositions)
+      for (auto& v : t) turn(v);
+    for (auto& t : p.targetNormals)
+      for (auto& v : t) turn(v);
+  }
+}
+
+void readVrm(Loader& l) {
+  if (const auto it = l.m.extensions.find("VRMC_vrm"); it != l.m.extensions.end()) {
+    readVrm1(l, it->second);
+  } else if (const auto it0 = l.m.extensions.find("VRM"); it0 != l.m.extensions.end()) {
+    readVrm0(l, it0->second);
+    turnAround(l.out);
+  }
+}
 
 }  // namespace
 
@@ -380,12 +552,13 @@ Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_v
     fail(source, "not a valid glTF 2.0 file (" + e + ")");
   }
   Avatar avatar;
-  Loader l{model, source, avatar, std::vector<int>(model.images.size(), -1)};
+  Loader l{model, source, avatar, std::vector<int>(model.images.size(), -1),
+           std::vector<std::vector<std::size_t>>(model.meshes.size())};
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (std::size_t(scene) < model.scenes.size()) {
     for (int n : model.scenes[std::size_t(scene)].nodes) l.addNode(n, glm::mat4(1.f));
   } else {
-    for (const auto& mesh : model.meshes) l.addMesh(mesh, glm::mat4(1.f));
+    for (std::size_t i = 0; i < model.meshes.size(); ++i) l.addMesh(int(i), glm::mat4(1.f));
   }
   if (avatar.primitives.empty()) fail(source, "no triangle mesh in the file");
   for (auto& p : avatar.primitives) {
@@ -393,6 +566,7 @@ Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_v
     p.targetNormals.resize(avatar.targetNames.size());
   }
   if (!model.meshes.empty()) avatar.name = model.meshes[0].name;
+  readVrm(l);
   return avatar;
 }
 

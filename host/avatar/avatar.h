@@ -1,8 +1,10 @@
 #pragma once
 // An avatar as the renderer needs it: triangle primitives in the glTF frame
 // (metres, +y up, +z out of the face, +x the person's left), morph targets
-// (position deltas) named in the mesh's extras.targetNames, optional vertex
-// colours and one optional base-colour texture per primitive. Read from and
+// (position deltas) named in the mesh's extras.targetNames (or its first
+// primitive's, as VRM exporters write them), optional vertex colours and one
+// optional base-colour texture per primitive; for VRM 0.x and 1.0 files also
+// their expressions (VRM 0.x models face -z: they are turned to face +z). Read from and
 // written to glTF 2.0 binary (.glb) with tinygltf. Loading throws
 // std::runtime_error with one line naming the file; it is not on the
 // per-frame path.
@@ -38,11 +40,34 @@ struct Primitive {
   int texture = -1;  // index into Avatar::images
 };
 
+// A VRM expression (docs/avatars.md): morph targets moved together, each by
+// its bind weight times the expression's weight. Named as VRM 1.0 names its
+// presets (happy, aa, blinkLeft...; VRM 0.x's presets are mapped onto them),
+// or by the file's own name for a custom one.
+enum class ExpressionOverride { None, Block, Blend };
+struct ExpressionBind {
+  std::size_t target = 0;  // index into Avatar::targetNames
+  float weight = 0;        // 0..1
+};
+struct Expression {
+  std::string name;
+  std::vector<ExpressionBind> binds;
+  bool isBinary = false;  // on (1) above a weight of 0.5, else off
+  // What this expression does to the blink, look and mouth expressions while
+  // it is on: block them, blend them down by its weight, or nothing.
+  ExpressionOverride overrideBlink = ExpressionOverride::None;
+  ExpressionOverride overrideLookAt = ExpressionOverride::None;
+  ExpressionOverride overrideMouth = ExpressionOverride::None;
+};
+
 struct Avatar {
   std::string name;
   std::vector<std::string> targetNames;
   std::vector<Primitive> primitives;
   std::vector<Image> images;
+  // VRM files: "0.x" or "1.0", and their expressions (empty otherwise).
+  std::string vrm;
+  std::vector<Expression> expressions;
 };
 
 // Axis-aligned box in the glTF frame.

@@ -8,8 +8,15 @@ Puppet::Puppet(avatar::Avatar avatar, rig::ArkitMap arkit)
     : avatar_(std::move(avatar)),
       arkit_(std::move(arkit)),
       binding_(avatar_.targetNames),
+      expressions_(avatar_.expressions),
       weights_(avatar_.targetNames.size(), 0.f) {
-  if (binding_.rigBound() + binding_.arkitBound() == 0) {
+  if (binding_.rigBound() + binding_.arkitBound() + expressions_.driven() == 0) {
+    if (!avatar_.vrm.empty()) {
+      throw std::runtime_error("VRM " + avatar_.vrm + " avatar has " +
+                               std::to_string(avatar_.expressions.size()) +
+                               " expressions but none that mien drives with a morph target "
+                               "(see docs/avatars.md)");
+    }
     throw std::runtime_error("avatar has " + std::to_string(avatar_.targetNames.size()) +
                              " morph targets but none named after the rig's or ARKit's "
                              "blendshapes (see docs/avatars.md)");
@@ -27,7 +34,9 @@ Puppet Puppet::load(const std::string& avatarPath, const std::string& arkitPath)
 }
 
 std::span<const float> Puppet::weights(const rig::TargetWeights& w) {
-  binding_.apply(w, arkit_.apply(w), weights_);
+  const rig::ArkitWeights a = arkit_.apply(w);
+  binding_.apply(w, a, weights_);
+  if (!expressions_.empty()) expressions_.apply(w, a, weights_);
   return weights_;
 }
 

@@ -1,14 +1,17 @@
 #pragma once
 // An avatar with its rig binding: AUs in, the avatar's morph-target weights
 // out (its own target order). Targets named after the rig's 16 take the rig
-// weights, ARKit-named targets the ARKit mapping, others stay at 0. The one
-// place where AUs meet an avatar, for mien-host, the emulated camera and tools.
+// weights, ARKit-named targets the ARKit mapping, and a VRM avatar's
+// expressions drive the targets they bind (render/expression_driver.h);
+// others stay at 0. The one place where AUs meet an avatar, for mien-host,
+// the emulated camera and tools.
 
 #include <span>
 #include <string>
 #include <vector>
 
 #include "avatar/avatar.h"
+#include "render/expression_driver.h"
 #include "rig/arkit_map.h"
 #include "rig/rig.h"
 #include "rig/target_binding.h"
@@ -18,7 +21,7 @@ namespace mien::render {
 class Puppet {
  public:
   // Throws std::runtime_error (one line) when the avatar has no target the
-  // rig can drive: such a file would render a frozen face.
+  // rig or its expressions can drive: such a file would render a frozen face.
   Puppet(avatar::Avatar avatar, rig::ArkitMap arkit);
 
   // Loads the avatar and the ARKit mapping (config/rig/arkit.txt by default).
@@ -32,11 +35,13 @@ class Puppet {
   const avatar::Avatar& avatar() const { return avatar_; }
   const rig::TargetBinding& binding() const { return binding_; }
   const rig::ArkitMap& arkit() const { return arkit_; }
+  const ExpressionDriver& expressions() const { return expressions_; }
 
  private:
   avatar::Avatar avatar_;
   rig::ArkitMap arkit_;
   rig::TargetBinding binding_;
+  ExpressionDriver expressions_;
   std::vector<float> weights_;
 };
 

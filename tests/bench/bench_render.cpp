@@ -1,11 +1,13 @@
-// Offscreen render speed at 640x480 per bundled avatar, on Mesa's software
-// rasteriser: one iteration = morph + draw + read back RGB (what mien-host
-// does per frame for offscreen:/video:, and the emulated camera per frame).
+// Offscreen render speed at 640x480 per bundled avatar and the VRM character
+// of ../shared/avatars, on Mesa's software rasteriser: one iteration = morph
+// + draw + read back RGB (what mien-host does per frame for offscreen:/video:,
+// and the emulated camera per frame); and the VRM character's load time.
 // Run: build/release/tests/bench/bench_render --benchmark_repetitions=5
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -15,10 +17,15 @@
 
 namespace {
 
-void renderAvatar(benchmark::State& state, const std::string& name) {
+const std::string kGodette = MIEN_SHARED_DATA "/../avatars/Godette_vrm_v4.vrm";
+
+void renderAvatar(benchmark::State& state, const std::string& path) {
   constexpr int w = 640, h = 480;
-  mien::render::Puppet puppet =
-      mien::render::Puppet::load(MIEN_SOURCE_DIR "/config/avatars/" + name + ".glb");
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError(("absent: " + path).c_str());
+    return;
+  }
+  mien::render::Puppet puppet = mien::render::Puppet::load(path);
   std::string error;
   auto ctx = mien::render::createOffscreenContext(w, h, error);
   if (!ctx) {
@@ -48,16 +55,32 @@ void renderAvatar(benchmark::State& state, const std::string& name) {
   state.SetLabel(renderer.glDescription());
 }
 
+void loadVrm(benchmark::State& state) {
+  if (!std::filesystem::exists(kGodette)) {
+    state.SkipWithError(("absent: " + kGodette).c_str());
+    return;
+  }
+  for (auto _ : state) {
+    mien::render::Puppet puppet = mien::render::Puppet::load(kGodette);
+    benchmark::DoNotOptimize(puppet.avatar().primitives.data());
+  }
+}
+
 }  // namespace
 
-BENCHMARK_CAPTURE(renderAvatar, human, std::string("human"))
+#define MIEN_BUNDLED(name) std::string(MIEN_SOURCE_DIR "/config/avatars/" name ".glb")
+BENCHMARK_CAPTURE(renderAvatar, human, MIEN_BUNDLED("human"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(renderAvatar, cartoon, std::string("cartoon"))
+BENCHMARK_CAPTURE(renderAvatar, cartoon, MIEN_BUNDLED("cartoon"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(renderAvatar, box, std::string("box"))
+BENCHMARK_CAPTURE(renderAvatar, box, MIEN_BUNDLED("box"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(renderAvatar, godette_vrm, kGodette)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(loadVrm)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -195,6 +195,64 @@ TEST(Render, JawOpenMovesTheLowerFaceNotTheEyes) {
   }
 }
 
+// The pixels where a and b differ.
+std::vector<glm::ivec2> changed(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w,
+                                int h) {
+  std::vector<glm::ivec2> out;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3;
+      if (a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2]) out.push_back({x, y});
+    }
+  }
+  return out;
+}
+
+// Their box; false when none.
+bool boxOf(const std::vector<glm::ivec2>& px, glm::ivec2& lo, glm::ivec2& hi) {
+  lo = glm::ivec2(1 << 30);
+  hi = glm::ivec2(-1);
+  for (const auto& p : px) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  return !px.empty();
+}
+
+TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
+  // The VRM 0.x and 1.0 Godette of ../shared/avatars through their expressions.
+  constexpr int w = 320, h = 240;
+  for (const char* file : {"Godette_vrm_v4.vrm", "Godette_vrm1.vrm"}) {
+    SCOPED_TRACE(file);
+    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+    Scene scene(path, w, h);
+    const auto neutral = scene.render({});
+    const auto blink = scene.render(aus({{Au::LEC, 1.f}, {Au::REC, 1.f}}));
+    const auto open = scene.render(aus({{Au::CJV, 1.f}}));
+    const auto wink = scene.render(aus({{Au::LEC, 1.f}}));
+    const auto blinked = changed(neutral, blink, w, h), opened = changed(neutral, open, w, h),
+               winked = changed(neutral, wink, w, h);
+    glm::ivec2 bLo, bHi, mLo, mHi, wLo, wHi;
+    ASSERT_TRUE(boxOf(blinked, bLo, bHi));
+    ASSERT_TRUE(boxOf(opened, mLo, mHi));
+    ASSERT_TRUE(boxOf(winked, wLo, wHi));
+    // The eyes close above the mouth, which opens below them: the blink
+    // leaves the mouth alone (Godette's blink targets move a stray vertex by
+    // the chin: a pixel or two of it may change) and the vowel the eyes.
+    std::size_t inMouth = 0, aboveMouth = 0;
+    for (const auto& p : blinked) {
+      inMouth += p.y >= mLo.y && p.x >= mLo.x && p.x <= mHi.x;
+      aboveMouth += p.y < mLo.y;
+    }
+    EXPECT_LE(inMouth * 100, blinked.size()) << inMouth << " of " << blinked.size();
+    EXPECT_GE(aboveMouth * 100, blinked.size() * 99);
+    for (const auto& p : opened) EXPECT_GT(p.y, (bLo.y + bHi.y) / 2);
+    // Both eyes: the change spans the face's middle; the left eye alone (the
+    // character's own left, on the image's right) stays right of it.
+    EXPECT_LT(bLo.x, w / 2);
+    EXPECT_GT(bHi.x, w / 2);
+    EXPECT_GT(wLo.x, w / 2 - 4);
+  }
+}
+
 TEST(Render, LeftEyeCloseChangesTheImageRightSide) {
   // The person's left eye is on the image's right (an unmirrored camera view).
   constexpr int w = 320, h = 240;

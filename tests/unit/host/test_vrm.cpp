@@ -1,0 +1,274 @@
+// VRM avatars: the two Godette files of ../shared/avatars (VRM 0.x and 1.0)
+// load with their expressions through the glTF loader, the specification's
+// expression samples load and are refused by the puppet with one line (they
+// have no morph targets), bad VRM fields are refused naming the file and the
+// field, and the expression rules (which preset follows which AU, blink
+// split, isBinary, override block and blend, mirror, perfect sync) on
+// expressions written here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "avatar/avatar.h"
+#include "render/expression_driver.h"
+#include "render/puppet.h"
+#include "rig/arkit_map.h"
+#include "rig/rig.h"
+
+namespace mien::render {
+namespace {
+
+using avatar::Expression;
+using avatar::ExpressionOverride;
+
+std::string sharedAvatar(const char* file) {
+  return std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
+}
+
+const Expression* find(const avatar::Avatar& a, const std::string& name) {
+  for (const auto& e : a.expressions) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
+TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
+  for (const auto& [file, version] :
+       {std::pair{"Godette_vrm_v4.vrm", "0.x"}, std::pair{"Godette_vrm1.vrm", "1.0"}}) {
+    SCOPED_TRACE(file);
+    const std::string path = sharedAvatar(file);
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+    const avatar::Avatar a = avatar::loadAvatar(path);
+    EXPECT_EQ(a.vrm, version);
+    EXPECT_EQ(a.targetNames.size(), 15u);
+    // VRM 0.x's presets under VRM 1.0's names, binds resolved to targets.
+    for (const char* n : {"blink", "blinkLeft", "blinkRight", "happy", "angry", "sad", "relaxed",
+                          "aa", "ih", "ou", "ee", "oh"}) {
+      const Expression* e = find(a, n);
+      ASSERT_NE(e, nullptr) << n;
+      EXPECT_FALSE(e->binds.empty()) << n;
+      for (const auto& b : e->binds) {
+        EXPECT_LT(b.target, a.targetNames.size());
+        EXPECT_GT(b.weight, 0.f);
+        EXPECT_LE(b.weight, 1.f);
+      }
+    }
+    EXPECT_EQ(find(a, "blink")->binds.size(), 2u);             // both lids
+    EXPECT_FLOAT_EQ(find(a, "happy")->binds[0].weight, 0.5f);  // 50 of 100 in 0.x
+    const Puppet p(avatar::loadAvatar(path),
+                   rig::ArkitMap::load(MIEN_SOURCE_DIR "/config/rig/arkit.txt"));
+    EXPECT_GE(p.expressions().driven(), 12u);
+    EXPECT_FALSE(p.expressions().perfectSync());
+  }
+  // Both face +z (VRM 0.x's -z turned around): the same face box.
+  if (!std::filesystem::exists(sharedAvatar("Godette_vrm_v4.vrm"))) return;
+  const auto f0 = avatar::faceBounds(avatar::loadAvatar(sharedAvatar("Godette_vrm_v4.vrm")));
+  const auto f1 = avatar::faceBounds(avatar::loadAvatar(sharedAvatar("Godette_vrm1.vrm")));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f0.centre()[i], f1.centre()[i], 0.01f) << i;
+}
+
+TEST(VrmAvatar, SpecificationSamplesLoadAndAreRefusedForWantOfMorphTargets) {
+  for (const char* file : {"VRMC_vrm_expressions_isBinary_Overridden.vrm",
+                           "VRMC_vrm_expressions_isBinary_Overrides.vrm"}) {
+    SCOPED_TRACE(file);
+    const std::string path = sharedAvatar(file);
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+    const avatar::Avatar a = avatar::loadAvatar(path);
+    EXPECT_EQ(a.vrm, "1.0");
+    const Expression* happy = find(a, "happy");
+    ASSERT_NE(happy, nullptr);
+    EXPECT_EQ(happy->overrideBlink, ExpressionOverride::Blend);
+    ASSERT_NE(find(a, "blink"), nullptr);
+    try {
+      Puppet::load(path);
+      ADD_FAILURE() << "a VRM with nothing to drive was accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(path + ": VRM 1.0 avatar has", 0), 0u) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos);
+    }
+  }
+}
+
+// A one-triangle glTF with one morph target and `extensions` as given.
+std::string tinyVrm(const std::string& extensions) {
+  // Buffer: 3 positions (36 bytes), 3 target deltas (36 bytes), base64.
+  const std::string data =
+      "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAADNzMw9AAAAAAAAAAAAAAAAAAAAAAAAAAAA"
+      "AAAA";
+  return R"({"asset":{"version":"2.0"},"extensionsUsed":[],"scene":0,"scenes":[{"nodes":[0]}],
+"nodes":[{"mesh":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"targets":[{"POSITION":1}]}],
+  "extras":{"targetNames":["smile"]}}],
+"accessors":[
+ {"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+ {"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0,0,0.1]}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36}],
+"buffers":[{"byteLength":72,"uri":"data:application/octet-stream;base64,)" +
+         data + R"("}],
+"extensions":)" +
+         extensions + "}";
+}
+
+std::string loadError(const std::string& text) {
+  try {
+    avatar::loadAvatarFromMemory(reinterpret_cast<const uint8_t*>(text.data()), text.size(),
+                                 "bad.vrm");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(VrmAvatar, BadFieldsAreRefusedNamingTheFileAndTheField) {
+  auto vrm1 = [](const std::string& bind) {
+    return tinyVrm(R"({"VRMC_vrm":{"expressions":{"preset":{"happy":{"morphTargetBinds":[)" + bind +
+                   "]}}}}}");
+  };
+  // A good one loads, as the 1.0 expression "happy" on target "smile".
+  const std::string good = vrm1(R"({"node":0,"index":0,"weight":1})");
+  const avatar::Avatar a = avatar::loadAvatarFromMemory(
+      reinterpret_cast<const uint8_t*>(good.data()), good.size(), "good.vrm");
+  ASSERT_EQ(a.expressions.size(), 1u);
+  EXPECT_EQ(a.expressions[0].binds[0].target, 0u);
+  EXPECT_EQ(loadError(vrm1(R"({"node":0,"index":3,"weight":1})")),
+            "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0]: mesh 0 has no morph "
+            "target 3 (it has 1)");
+  EXPECT_EQ(loadError(vrm1(R"({"node":7,"index":0,"weight":1})")),
+            "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0]: node 7 has no mesh");
+  EXPECT_EQ(loadError(vrm1(R"({"node":0,"index":0,"weight":2})")),
+            "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0].weight must be in "
+            "[0, 1]");
+  EXPECT_EQ(loadError(vrm1(R"({"node":0,"index":-1,"weight":1})")),
+            "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0].index is not an index");
+  EXPECT_EQ(loadError(vrm1(R"({"node":0,"index":"x","weight":1})")),
+            "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0].index is not a number");
+  EXPECT_EQ(
+      loadError(tinyVrm(
+          R"({"VRMC_vrm":{"expressions":{"preset":{"happy":{"overrideBlink":"sometimes"}}}}})")),
+      "bad.vrm: VRMC_vrm expressions.preset.happy.overrideBlink must be none, block or blend");
+  EXPECT_EQ(
+      loadError(tinyVrm(
+          R"({"VRM":{"blendShapeMaster":{"blendShapeGroups":[{"name":"Joy","presetName":"joy","binds":[{"mesh":4,"index":0,"weight":100}]}]}}})")),
+      "bad.vrm: VRM blendShapeGroups[0].binds[0]: mesh 4 does not exist");
+  EXPECT_EQ(
+      loadError(tinyVrm(
+          R"({"VRM":{"blendShapeMaster":{"blendShapeGroups":[{"name":"Joy","presetName":"joy","binds":[{"mesh":0,"index":0,"weight":150}]}]}}})")),
+      "bad.vrm: VRM blendShapeGroups[0].binds[0].weight must be in [0, 100]");
+  // An unknown 0.x preset is a custom expression under its own name.
+  const std::string custom = tinyVrm(
+      R"({"VRM":{"blendShapeMaster":{"blendShapeGroups":[{"name":"Wow","presetName":"wow","binds":[]}]}}})");
+  const avatar::Avatar c = avatar::loadAvatarFromMemory(
+      reinterpret_cast<const uint8_t*>(custom.data()), custom.size(), "c.vrm");
+  ASSERT_EQ(c.expressions.size(), 1u);
+  EXPECT_EQ(c.expressions[0].name, "Wow");
+}
+
+// Expressions over targets 0..n-1, one target each (weight 1).
+std::vector<Expression> oneTargetEach(const std::vector<std::string>& names) {
+  std::vector<Expression> out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Expression e;
+    e.name = names[i];
+    e.binds.push_back({i, 1.f});
+    out.push_back(e);
+  }
+  return out;
+}
+
+rig::TargetWeights rigOf(std::initializer_list<std::pair<rig::Target, float>> l) {
+  rig::TargetWeights w{};
+  for (auto [t, v] : l) w[rig::index(t)] = v;
+  return w;
+}
+
+TEST(ExpressionDriver, PresetsFollowTheRigAndABothEyesBlinkIsTheArtists) {
+  const auto ex = oneTargetEach(
+      {"blink", "blinkLeft", "blinkRight", "happy", "aa", "sad", "surprised", "lookUp", "neutral"});
+  ExpressionDriver d(ex);
+  EXPECT_EQ(d.driven(), 7u);  // not lookUp, not neutral
+  std::vector<float> t(ex.size(), 0.f);
+  const auto rig = rigOf({{rig::Target::EyeCloseLeft, 1.f},
+                          {rig::Target::EyeCloseRight, 0.6f},
+                          {rig::Target::MouthCornerUpLeft, 0.8f},
+                          {rig::Target::MouthCornerUpRight, 0.4f},
+                          {rig::Target::JawOpen, 0.5f},
+                          {rig::Target::BrowRaiseLeft, 1.f},
+                          {rig::Target::BrowRaiseRight, 0.8f}});
+  d.apply(rig, rig::ArkitWeights{}, t);
+  EXPECT_FLOAT_EQ(t[0], 0.6f);  // blink: both eyes as far as both are closed
+  EXPECT_FLOAT_EQ(t[1], 0.4f);  // blinkLeft: the rest of the left eye
+  EXPECT_FLOAT_EQ(t[2], 0.f);   // blinkRight: nothing left over
+  EXPECT_FLOAT_EQ(t[3], 0.6f);  // happy: the mean smile
+  EXPECT_FLOAT_EQ(t[4], 0.5f);  // aa: the jaw
+  EXPECT_FLOAT_EQ(t[5], 0.f);   // sad: no corner down
+  EXPECT_FLOAT_EQ(t[6], 0.5f);  // surprised: raised brows (0.9) with the jaw (0.5)
+  EXPECT_FLOAT_EQ(t[7], 0.f);   // lookUp: gaze is not tracked
+  // Without a "blink" of their own, each side is its own eye's closure.
+  const auto lr = oneTargetEach({"blinkLeft", "blinkRight"});
+  ExpressionDriver d2(lr);
+  std::vector<float> t2(2, 0.f);
+  d2.apply(rig, rig::ArkitWeights{}, t2);
+  EXPECT_FLOAT_EQ(t2[0], 1.f);
+  EXPECT_FLOAT_EQ(t2[1], 0.6f);
+  // Mirrored: the avatar's left eye closes with the person's right.
+  ExpressionDriver m(lr, true);
+  m.apply(rig, rig::ArkitWeights{}, t2 = {0.f, 0.f});
+  EXPECT_FLOAT_EQ(t2[0], 0.6f);
+  EXPECT_FLOAT_EQ(t2[1], 1.f);
+}
+
+TEST(ExpressionDriver, BinaryExpressionsSnapAndOverridesBlockOrBlend) {
+  auto ex = oneTargetEach({"happy", "blinkLeft", "aa"});
+  ex[0].isBinary = true;
+  ex[0].overrideBlink = ExpressionOverride::Block;
+  std::vector<float> t(3, 0.f);
+  const auto smile = [](float s) {
+    return rigOf({{rig::Target::MouthCornerUpLeft, s},
+                  {rig::Target::MouthCornerUpRight, s},
+                  {rig::Target::EyeCloseLeft, 1.f},
+                  {rig::Target::JawOpen, 0.5f}});
+  };
+  {
+    ExpressionDriver d(ex);
+    d.apply(smile(0.4f), rig::ArkitWeights{}, t);  // below 0.5: off, blocks nothing
+    EXPECT_FLOAT_EQ(t[0], 0.f);
+    EXPECT_FLOAT_EQ(t[1], 1.f);
+    d.apply(smile(0.7f), rig::ArkitWeights{}, t = {0.f, 0.f, 0.f});  // on: 1, the blink blocked
+    EXPECT_FLOAT_EQ(t[0], 1.f);
+    EXPECT_FLOAT_EQ(t[1], 0.f);
+    EXPECT_FLOAT_EQ(t[2], 0.5f);  // the mouth is not overridden
+  }
+  ex[0].isBinary = false;
+  ex[0].overrideBlink = ExpressionOverride::None;
+  ex[0].overrideMouth = ExpressionOverride::Blend;
+  ExpressionDriver d(ex);
+  d.apply(smile(0.6f), rig::ArkitWeights{}, t = {0.f, 0.f, 0.f});
+  EXPECT_FLOAT_EQ(t[0], 0.6f);
+  EXPECT_FLOAT_EQ(t[1], 1.f);
+  EXPECT_FLOAT_EQ(t[2], 0.5f * (1.f - 0.6f));  // blended down by the smile's weight
+}
+
+TEST(ExpressionDriver, PerfectSyncExpressionsTakeTheArkitWeights) {
+  const auto ex = oneTargetEach({"EyeBlinkLeft", "jawOpen", "happy"});
+  ExpressionDriver d(ex);
+  EXPECT_TRUE(d.perfectSync());
+  rig::ArkitWeights a{};
+  a[*rig::arkitIndex("eyeBlinkLeft")] = 0.7f;
+  a[*rig::arkitIndex("eyeBlinkRight")] = 0.2f;
+  a[*rig::arkitIndex("jawOpen")] = 0.3f;
+  std::vector<float> t(3, 0.f);
+  d.apply(rigOf({{rig::Target::MouthCornerUpLeft, 1.f}}), a, t);
+  EXPECT_FLOAT_EQ(t[0], 0.7f);  // by name, whatever its case
+  EXPECT_FLOAT_EQ(t[1], 0.3f);
+  EXPECT_FLOAT_EQ(t[2], 0.f);  // the presets give way to perfect sync
+  ExpressionDriver m(ex, true);
+  m.apply(rig::TargetWeights{}, a, t = {0.f, 0.f, 0.f});
+  EXPECT_FLOAT_EQ(t[0], 0.2f);  // mirrored: the other eye's
+}
+
+}  // namespace
+}  // namespace mien::render

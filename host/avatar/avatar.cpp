@@ -200,6 +200,16 @@ struct Loader {
   // glTF mesh index -> the Avatar::targetNames slot of each of its targets
   // (VRM expressions bind a mesh's target by its index).
   std::vector<std::vector<std::size_t>> slotsOfMesh;
+  // Rest-pose world transform of every node reached, and for each avatar
+  // primitive the glTF skin it is bound to (-1: none) with its joints and
+  // weights per vertex, for the head joints (readHeadJoints).
+  std::vector<glm::mat4> nodeWorld = std::vector<glm::mat4>(m.nodes.size(), glm::mat4(1.f));
+  std::vector<int> parentOf = std::vector<int>(m.nodes.size(), -1);
+  struct SkinData {
+    int skin = -1;
+    std::vector<glm::vec4> joints, weights;
+  };
+  std::vector<SkinData> skinOfPrimitive{};
   int depth = 0;
 
   int textureFor(int materialIndex, glm::vec4& baseColor) {
@@ -240,7 +250,7 @@ struct Loader {
     return imageOfTexture[std::size_t(img)];
   }
 
-  void addMesh(int meshIndex, const glm::mat4& world) {
+  void addMesh(int meshIndex, const glm::mat4& world, int skin = -1) {
     const tinygltf::Mesh& mesh = m.meshes[std::size_t(meshIndex)];
     std::size_t targetCount = 0;
     for (const auto& p : mesh.primitives) targetCount = std::max(targetCount, p.targets.size());
@@ -317,6 +327,17 @@ struct Loader {
       }
       p.texture = textureFor(gp.material, p.baseColor);
       if (p.uvs.empty()) p.texture = -1;
+      SkinData sd;
+      const auto j = gp.attributes.find("JOINTS_0"), w = gp.attributes.find("WEIGHTS_0");
+      if (skin >= 0 && j != gp.attributes.end() && w != gp.attributes.end()) {
+        sd.skin = skin;
+        sd.joints = toVec<glm::vec4, 4>(readAccessor(m, j->second, 4, source));
+        sd.weights = toVec<glm::vec4, 4>(readAccessor(m, w->second, 4, source));
+        if (sd.joints.size() != n || sd.weights.size() != n) {
+          fail(source, "a primitive's JOINTS_0 or WEIGHTS_0 has a wrong count");
+        }
+      }
+      skinOfPrimitive.push_back(std::move(sd));
       out.primitives.push_back(std::move(p));
     }
   }
@@ -327,11 +348,15 @@ struct Loader {
     if (++depth > 64) fail(source, "node hierarchy is too deep (a cycle?)");
     const auto& node = m.nodes[std::size_t(index)];
     const glm::mat4 world = parent * nodeMatrix(node);
+    nodeWorld[std::size_t(index)] = world;
     if (node.mesh >= 0) {
       if (std::size_t(node.mesh) >= m.meshes.size()) fail(source, "node refers to a missing mesh");
-      addMesh(node.mesh, world);
+      addMesh(node.mesh, world, node.skin);
     }
-    for (int c : node.children) addNode(c, world);
+    for (int c : node.children) {
+      if (c >= 0 && std::size_t(c) < m.nodes.size()) parentOf[std::size_t(c)] = index;
+      addNode(c, world);
+    }
     --depth;
   }
 };
@@ -476,6 +501,8 @@ void readVrm1(Loader& l, const tinygltf::Value& vrm) {
 // VRM 0.x models face -z (VRM 1.0 and the renderer: +z): half a turn about y.
 void turnAround(Avatar& a) {
   auto turn = [](glm::vec3& v) { v = glm::vec3(-v.x, v.y, -v.z); };
+  turn(a.head.neck);
+  turn(a.head.head);
   for (auto& p : a.primitives) {
     for (auto& v : p.positions) turn(v);
     for (auto& v : p.normals) turn(v);
@@ -486,11 +513,100 @@ void turnAround(Avatar& a) {
   }
 }
 
+// The humanoid's neck and head nodes: VRM 0.x humanBones [{bone, node}],
+// VRM 1.0 humanBones {name: {node}}; -1 when absent.
+void humanBones(const tinygltf::Value& humanoid, bool vrm1, int& neck, int& head) {
+  neck = head = -1;
+  if (!humanoid.IsObject() || !humanoid.Has("humanBones")) return;
+  const tinygltf::Value& bones = humanoid.Get("humanBones");
+  auto node = [](const tinygltf::Value& v) {
+    return v.IsObject() && v.Has("node") && v.Get("node").IsNumber()
+               ? int(v.Get("node").GetNumberAsInt())
+               : -1;
+  };
+  if (vrm1) {
+    if (bones.IsObject() && bones.Has("neck")) neck = node(bones.Get("neck"));
+    if (bones.IsObject() && bones.Has("head")) head = node(bones.Get("head"));
+    return;
+  }
+  for (std::size_t i = 0; bones.IsArray() && i < bones.ArrayLen(); ++i) {
+    const tinygltf::Value& b = bones.Get(int(i));
+    if (!b.IsObject() || !b.Has("bone") || !b.Get("bone").IsString()) continue;
+    const std::string name = b.Get("bone").Get<std::string>();
+    if (name == "neck") neck = node(b);
+    if (name == "head") head = node(b);
+  }
+}
+
+// Per vertex of skinned primitives, the weights of the neck's and the head's
+// joints, and the two joints' rest positions. Only when the skins' bind pose
+// is the rest pose (each joint's world x inverse bind = identity, as VRM
+// exporters write them): the head pose then moves just those joints.
+void readHeadJoints(Loader& l, const tinygltf::Value& humanoid, bool vrm1) {
+  int neck = -1, head = -1;
+  humanBones(humanoid, vrm1, neck, head);
+  const std::size_t nodes = l.m.nodes.size();
+  if (head < 0 || std::size_t(head) >= nodes) return;
+  if (neck >= 0 && (std::size_t(neck) >= nodes || neck == head)) neck = -1;
+  // A node is below `top` when walking up its parents reaches it.
+  auto below = [&](int node, int top) {
+    for (int k = 0; node >= 0 && k < 256; ++k, node = l.parentOf[std::size_t(node)]) {
+      if (node == top) return true;
+    }
+    return false;
+  };
+  if (neck >= 0 && !below(head, neck)) neck = -1;  // not the head's parent chain: ignore it
+  bool any = false;
+  for (std::size_t pi = 0; pi < l.out.primitives.size(); ++pi) {
+    const Loader::SkinData& sd = l.skinOfPrimitive[pi];
+    if (sd.skin < 0 || std::size_t(sd.skin) >= l.m.skins.size()) continue;
+    const tinygltf::Skin& skin = l.m.skins[std::size_t(sd.skin)];
+    std::vector<float> inv;
+    if (skin.inverseBindMatrices >= 0)
+      inv = readAccessor(l.m, skin.inverseBindMatrices, 16, l.source);
+    // 0: neither, 1: below the neck only, 2: below the head.
+    std::vector<int> part(skin.joints.size(), 0);
+    for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+      const int node = skin.joints[j];
+      if (node < 0 || std::size_t(node) >= nodes) fail(l.source, "a skin joint is not a node");
+      part[j] = below(node, head) ? 2 : (neck >= 0 && below(node, neck)) ? 1 : 0;
+      if (inv.size() >= (j + 1) * 16) {
+        const glm::mat4 ib = glm::make_mat4(&inv[j * 16]);
+        const glm::mat4 d = l.nodeWorld[std::size_t(node)] * ib;
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 4; ++r) {
+            if (std::abs(d[c][r] - (c == r ? 1.f : 0.f)) > 1e-3f) return;  // posed bind: skip
+          }
+      }
+    }
+    Primitive& p = l.out.primitives[pi];
+    p.headWeights.assign(p.positions.size(), glm::vec2(0.f));
+    bool moves = false;
+    for (std::size_t v = 0; v < p.positions.size(); ++v) {
+      for (int k = 0; k < 4; ++k) {
+        const float w = sd.weights[v][k];
+        const std::size_t j = std::size_t(sd.joints[v][k]);
+        if (w <= 0.f || j >= part.size() || part[j] == 0) continue;
+        p.headWeights[v][part[j] - 1] += w;
+        moves = true;
+      }
+    }
+    if (!moves) p.headWeights.clear();
+    any = any || moves;
+  }
+  if (!any) return;
+  l.out.head.present = true;
+  l.out.head.head = glm::vec3(l.nodeWorld[std::size_t(head)][3]);
+  l.out.head.neck = neck >= 0 ? glm::vec3(l.nodeWorld[std::size_t(neck)][3]) : l.out.head.head;
+}
+
 void readVrm(Loader& l) {
   if (const auto it = l.m.extensions.find("VRMC_vrm"); it != l.m.extensions.end()) {
     readVrm1(l, it->second);
+    if (it->second.Has("humanoid")) readHeadJoints(l, it->second.Get("humanoid"), true);
   } else if (const auto it0 = l.m.extensions.find("VRM"); it0 != l.m.extensions.end()) {
     readVrm0(l, it0->second);
+    if (it0->second.Has("humanoid")) readHeadJoints(l, it0->second.Get("humanoid"), false);
     turnAround(l.out);
   }
 }

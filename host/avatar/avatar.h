@@ -38,6 +38,18 @@ struct Primitive {
   std::vector<std::vector<glm::vec3>> targetNormals;  // may be empty or shorter
   glm::vec4 baseColor{1.f};
   int texture = -1;  // index into Avatar::images
+  // Skinned to a humanoid's head (Avatar::head): per vertex, the weight of
+  // the neck's joints below the head (x) and of the head's joints (y); empty
+  // when no joint of either moves this primitive.
+  std::vector<glm::vec2> headWeights;
+};
+
+// A humanoid's neck and head joints (VRM humanBones), where the head pose
+// turns the head: the joints' rest positions in the avatar frame.
+struct HeadJoints {
+  bool present = false;
+  glm::vec3 neck{0.f};
+  glm::vec3 head{0.f};
 };
 
 // A VRM expression (docs/avatars.md): morph targets moved together, each by
@@ -68,6 +80,9 @@ struct Avatar {
   // VRM files: "0.x" or "1.0", and their expressions (empty otherwise).
   std::string vrm;
   std::vector<Expression> expressions;
+  // The head and neck bones a skinned humanoid's head turns on (VRM); not
+  // present: the head pose turns the whole model.
+  HeadJoints head;
 };
 
 // Axis-aligned box in the glTF frame.

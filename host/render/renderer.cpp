@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 namespace mien::render {
@@ -13,22 +14,33 @@ namespace {
 
 // GLSL 1.40 (GL 3.1) is accepted by every context we ask for, core 3.3 and
 // 4.5 included, so one source serves OSMesa and windows on boards alike.
+// A humanoid's head turns on its neck and head joints: aHead is each vertex's
+// weight on the neck's joints below the head (x) and on the head's (y), and
+// uNeck, uHead those joints' turns in the avatar frame (identity, and aHead
+// 0, for every other avatar: the sums then give aPos and aNormal exactly).
 constexpr const char* kVertexShader = R"(#version 140
 in vec3 aPos;
 in vec3 aNormal;
 in vec2 aUv;
 in vec4 aColor;
+in vec2 aHead;
 uniform mat4 uModelView;
 uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
+uniform mat4 uNeck;
+uniform mat4 uHead;
 out vec3 vEye;
 out vec3 vNormal;
 out vec2 vUv;
 out vec4 vColor;
 void main() {
-  vec4 eye = uModelView * vec4(aPos, 1.0);
+  float rest = 1.0 - aHead.x - aHead.y;
+  vec4 p = vec4(aPos, 1.0);
+  vec4 posed = rest * p + aHead.x * (uNeck * p) + aHead.y * (uHead * p);
+  vec3 n = rest * aNormal + aHead.x * (mat3(uNeck) * aNormal) + aHead.y * (mat3(uHead) * aNormal);
+  vec4 eye = uModelView * vec4(posed.xyz, 1.0);
   vEye = eye.xyz;
-  vNormal = uNormalMatrix * aNormal;
+  vNormal = uNormalMatrix * n;
   vUv = aUv;
   vColor = aColor;
   gl_Position = uProjection * eye;
@@ -63,7 +75,7 @@ void main() {
 }
 )";
 
-enum Attribute : GLuint { kPos = 0, kNormal = 1, kUv = 2, kColor = 3 };
+enum Attribute : GLuint { kPos = 0, kNormal = 1, kUv = 2, kColor = 3, kHead = 4 };
 
 // glTF frame turned to face the camera: (x, -y, -z). Also camera frame to GL
 // eye frame, since both flips are the same matrix.
@@ -77,7 +89,7 @@ Camera resolved(const Camera& c, int w, int h) {
   return r;
 }
 
-glm::mat4 rotation(const glm::vec3& r) {
+glm::mat4 rotation4(const glm::vec3& r) {
   const glm::mat4 rx = glm::rotate(glm::mat4(1.f), r.x, glm::vec3(1, 0, 0));
   const glm::mat4 ry = glm::rotate(glm::mat4(1.f), r.y, glm::vec3(0, 1, 0));
   const glm::mat4 rz = glm::rotate(glm::mat4(1.f), r.z, glm::vec3(0, 0, 1));
@@ -86,7 +98,7 @@ glm::mat4 rotation(const glm::vec3& r) {
 
 // Avatar (glTF metres) to camera frame (mm).
 glm::mat4 modelToCamera(const Pose& p) {
-  return glm::translate(glm::mat4(1.f), p.translationMm) * rotation(p.rotation) * kFlip *
+  return glm::translate(glm::mat4(1.f), p.translationMm) * rotation4(p.rotation) * kFlip *
          glm::scale(glm::mat4(1.f), glm::vec3(kMmPerMetre)) *
          glm::translate(glm::mat4(1.f), -p.pivot);
 }
@@ -156,7 +168,7 @@ struct Renderer::Gpu {
   GLuint program = 0;
   GLint uModelView = -1, uProjection = -1, uNormalMatrix = -1, uTexture = -1, uHasTexture = -1,
         uBaseColor = -1, uTowardsLight = -1, uLightColour = -1, uAmbient = -1, uDiffuse = -1,
-        uSpecular = -1;
+        uSpecular = -1, uNeck = -1, uHead = -1;
 };
 
 namespace {
@@ -204,6 +216,7 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
   gl_.glBindAttribLocation(g.program, kNormal, "aNormal");
   gl_.glBindAttribLocation(g.program, kUv, "aUv");
   gl_.glBindAttribLocation(g.program, kColor, "aColor");
+  gl_.glBindAttribLocation(g.program, kHead, "aHead");
   gl_.glBindFragDataLocation(g.program, 0, "fragColor");
   gl_.glLinkProgram(g.program);
   gl_.glDeleteShader(vs);
@@ -223,6 +236,9 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
   g.uAmbient = loc("uAmbient");
   g.uDiffuse = loc("uDiffuse");
   g.uSpecular = loc("uSpecular");
+  g.uNeck = loc("uNeck");
+  g.uHead = loc("uHead");
+  head_ = avatar.head;
 
   for (const auto& im : avatar.images) {
     GLuint t = 0;
@@ -269,12 +285,14 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
       }
     }
     p.interleaved.resize(n * 6);
-    std::vector<float> stat(n * 6);
+    constexpr std::size_t kStatic = 8;  // uv, colour, head weights
+    std::vector<float> stat(n * kStatic);
     for (std::size_t i = 0; i < n; ++i) {
       const glm::vec2 uv = i < ap.uvs.size() ? ap.uvs[i] : glm::vec2(0.f);
       const glm::vec4 c = i < ap.colors.size() ? ap.colors[i] : glm::vec4(1.f);
-      const float v[6] = {uv.x, uv.y, c.r, c.g, c.b, c.a};
-      std::copy(v, v + 6, stat.begin() + std::ptrdiff_t(i * 6));
+      const glm::vec2 hw = i < ap.headWeights.size() ? ap.headWeights[i] : glm::vec2(0.f);
+      const float v[kStatic] = {uv.x, uv.y, c.r, c.g, c.b, c.a, hw.x, hw.y};
+      std::copy(v, v + kStatic, stat.begin() + std::ptrdiff_t(i * kStatic));
     }
     gl_.glGenVertexArrays(1, &p.vao);
     gl_.glBindVertexArray(p.vao);
@@ -290,11 +308,14 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     gl_.glBindBuffer(GL_ARRAY_BUFFER, p.staticVbo);
     gl_.glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(stat.size() * sizeof(float)), stat.data(),
                      GL_STATIC_DRAW);
-    gl_.glVertexAttribPointer(kUv, 2, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-    gl_.glVertexAttribPointer(kColor, 4, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+    gl_.glVertexAttribPointer(kUv, 2, GL_FLOAT, GL_FALSE, kStatic * sizeof(float), nullptr);
+    gl_.glVertexAttribPointer(kColor, 4, GL_FLOAT, GL_FALSE, kStatic * sizeof(float),
                               reinterpret_cast<void*>(2 * sizeof(float)));
+    gl_.glVertexAttribPointer(kHead, 2, GL_FLOAT, GL_FALSE, kStatic * sizeof(float),
+                              reinterpret_cast<void*>(6 * sizeof(float)));
     gl_.glEnableVertexAttribArray(kUv);
     gl_.glEnableVertexAttribArray(kColor);
+    gl_.glEnableVertexAttribArray(kHead);
     gl_.glGenBuffers(1, &p.ebo);
     gl_.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, p.ebo);
     gl_.glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(p.indices.size() * sizeof(uint32_t)),
@@ -356,11 +377,36 @@ void Renderer::morph(std::size_t index, std::span<const float> weights) {
   }
 }
 
+void Renderer::headTurn(const glm::vec3& rotation, glm::mat4& neck, glm::mat4& head) const {
+  // The pose's rotation (camera axes) in the avatar frame, shared between
+  // the neck (kNeckShare of the angle) and the head (the rest), each about
+  // its own joint.
+  const glm::quat q = glm::quat_cast(glm::mat3(kFlip * rotation4(rotation) * kFlip));
+  const bool hasNeck = head_.neck != head_.head;
+  const glm::quat qn = hasNeck ? glm::slerp(glm::quat(1.f, 0.f, 0.f, 0.f), q, kNeckShare)
+                               : glm::quat(1.f, 0.f, 0.f, 0.f);
+  const glm::quat qh = glm::inverse(qn) * q;
+  auto about = [](const glm::vec3& joint, const glm::quat& r) {
+    return glm::translate(glm::mat4(1.f), joint) * glm::mat4_cast(r) *
+           glm::translate(glm::mat4(1.f), -joint);
+  };
+  neck = about(head_.neck, qn);
+  head = neck * about(head_.head, qh);
+}
+
 void Renderer::draw(const DrawParams& params) {
   context_.makeCurrent();
   const int w = context_.width(), h = context_.height();
   const Camera cam = resolved(params.camera, w, h);
-  const glm::mat4 modelView = kFlip * modelToCamera(params.pose);
+  // A humanoid turns its head on its neck and head joints; any other avatar
+  // turns whole.
+  Pose bodyPose = params.pose;
+  glm::mat4 neck(1.f), head(1.f);
+  if (head_.present) {
+    bodyPose.rotation = glm::vec3(0.f);
+    headTurn(params.pose.rotation, neck, head);
+  }
+  const glm::mat4 modelView = kFlip * modelToCamera(bodyPose);
   const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(modelView)));
   const glm::mat4 proj = projection(cam, w, h);
   const glm::vec3 light =
@@ -378,6 +424,8 @@ void Renderer::draw(const DrawParams& params) {
   gl_.glUniformMatrix4fv(g.uModelView, 1, GL_FALSE, glm::value_ptr(modelView));
   gl_.glUniformMatrix4fv(g.uProjection, 1, GL_FALSE, glm::value_ptr(proj));
   gl_.glUniformMatrix3fv(g.uNormalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+  gl_.glUniformMatrix4fv(g.uNeck, 1, GL_FALSE, glm::value_ptr(neck));
+  gl_.glUniformMatrix4fv(g.uHead, 1, GL_FALSE, glm::value_ptr(head));
   gl_.glUniform3fv(g.uTowardsLight, 1, glm::value_ptr(light));
   gl_.glUniform3fv(g.uLightColour, 1, glm::value_ptr(params.lighting.colour));
   gl_.glUniform1f(g.uAmbient, params.lighting.ambient);

@@ -89,6 +89,12 @@ class Renderer {
 
   GlContext& context_;
   GlApi gl_;
+  // The head's turn on a humanoid's neck and head joints (avatar frame).
+  void headTurn(const glm::vec3& rotation, glm::mat4& neck, glm::mat4& head) const;
+  // Of a head turn, the neck's share (people turn the neck a little and the
+  // head the rest); the head's own joint takes 1 - this.
+  static constexpr float kNeckShare = 0.35f;
+  avatar::HeadJoints head_;
   std::size_t targetCount_ = 0;
   std::string glDescription_;
   std::unique_ptr<Gpu> gpu_;

@@ -195,6 +195,16 @@ TEST(Render, JawOpenMovesTheLowerFaceNotTheEyes) {
   }
 }
 
+// The VRM 0.x and 1.0 Godette of ../shared/avatars, or none when absent.
+std::vector<std::string> godettes() {
+  std::vector<std::string> out;
+  for (const char* file : {"Godette_vrm_v4.vrm", "Godette_vrm1.vrm"}) {
+    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
+    if (std::filesystem::exists(path)) out.push_back(path);
+  }
+  return out;
+}
+
 // The pixels where a and b differ.
 std::vector<glm::ivec2> changed(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w,
                                 int h) {
@@ -219,10 +229,10 @@ bool boxOf(const std::vector<glm::ivec2>& px, glm::ivec2& lo, glm::ivec2& hi) {
 TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
   // The VRM 0.x and 1.0 Godette of ../shared/avatars through their expressions.
   constexpr int w = 320, h = 240;
-  for (const char* file : {"Godette_vrm_v4.vrm", "Godette_vrm1.vrm"}) {
-    SCOPED_TRACE(file);
-    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  const auto files = godettes();
+  if (files.empty()) GTEST_SKIP() << "shared avatars absent: " << MIEN_SHARED_DATA "/../avatars";
+  for (const std::string& path : files) {
+    SCOPED_TRACE(path);
     Scene scene(path, w, h);
     const auto neutral = scene.render({});
     const auto blink = scene.render(aus({{Au::LEC, 1.f}, {Au::REC, 1.f}}));
@@ -250,6 +260,30 @@ TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
     EXPECT_LT(bLo.x, w / 2);
     EXPECT_GT(bHi.x, w / 2);
     EXPECT_GT(wLo.x, w / 2 - 4);
+  }
+}
+
+TEST(Render, VrmCharacterTurnsItsHeadNotItsBody) {
+  // The head pose turns the humanoid's head and neck joints: the face moves,
+  // the shoulders and arms at the bottom of the frame stay.
+  constexpr int w = 320, h = 240;
+  const auto files = godettes();
+  if (files.empty()) GTEST_SKIP() << "shared avatars absent: " << MIEN_SHARED_DATA "/../avatars";
+  for (const std::string& path : files) {
+    SCOPED_TRACE(path);
+    Scene scene(path, w, h);
+    ASSERT_TRUE(scene.puppet().avatar().head.present);
+    const auto ahead = scene.render({});
+    const auto turned = scene.render({}, glm::vec3(0.f, 0.4f, 0.f));
+    const auto moved = changed(ahead, turned, w, h);
+    // The bottom tenth of the frame, outside its middle third (the neck and
+    // collar, which the neck joint turns): the shoulders and arms.
+    std::size_t arms = 0, face = 0;
+    for (const auto& p : moved) {
+      (p.y >= h * 9 / 10 && std::abs(p.x - w / 2) > w / 6 ? arms : face) += 1;
+    }
+    EXPECT_GT(face, std::size_t(w * h / 20)) << "the face turns";
+    EXPECT_EQ(arms, 0u) << "the shoulders and arms stay";
   }
 }
 

@@ -61,6 +61,19 @@ TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
     const Puppet p(avatar::loadAvatar(path),
                    rig::ArkitMap::load(MIEN_SOURCE_DIR "/config/rig/arkit.txt"));
     EXPECT_GE(p.expressions().driven(), 12u);
+    // The humanoid's head and neck: the head above the neck, and the face's
+    // vertices on the head's joints, the shoulders' on neither.
+    ASSERT_TRUE(a.head.present);
+    EXPECT_GT(a.head.head.y, a.head.neck.y);
+    std::size_t onHead = 0, onNeither = 0;
+    for (const auto& prim : a.primitives) {
+      for (std::size_t v = 0; v < prim.headWeights.size(); ++v) {
+        onHead += prim.headWeights[v].y > 0.99f;
+        onNeither += prim.headWeights[v].x + prim.headWeights[v].y == 0.f;
+      }
+    }
+    EXPECT_GT(onHead, 500u);
+    EXPECT_GT(onNeither, 500u);
     EXPECT_FALSE(p.expressions().perfectSync());
   }
   // Both face +z (VRM 0.x's -z turned around): the same face box.

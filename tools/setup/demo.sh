@@ -7,6 +7,7 @@
 # no data outside the repository.
 # Usage: bash tools/setup/demo.sh [VIDEO]   (any video file instead of the emulated camera)
 # Outputs in build/demo/ (MIEN_DEMO_OUT changes it): side_by_side.avi,
+# avatars.avi (the same with the bundled VRM character beside it),
 # host.jsonl, device.jsonl, and for the emulated camera input.avi + truth.jsonl.
 # MIEN_DEMO_BIN=DIR runs the binaries of an existing build tree and skips set-up.
 set -euo pipefail
@@ -19,7 +20,7 @@ fi
 out=${MIEN_DEMO_OUT:-build/demo}
 port=${MIEN_DEMO_PORT:-39600}
 mkdir -p "$out"
-rm -f "$out"/{side_by_side.avi,host.jsonl,device.jsonl,input.avi,truth.jsonl,host.log}
+rm -f "$out"/{side_by_side.avi,avatars.avi,host.jsonl,device.jsonl,input.avi,truth.jsonl,host.log,vrm.log}
 
 video="${1:-}"
 if [ -z "$video" ]; then
@@ -52,10 +53,19 @@ done
 wait $host_pid
 trap - EXIT
 cat "$out/host.log" >&2
+# The bundled VRM character (config/avatars/godette.vrm, CREDITS.md) from the
+# same stream: the host's recording replayed, drawn beside side_by_side.avi.
+if ! "$bin/host/mien-host" --replay "$out/host.jsonl" --speed max \
+    --avatar config/avatars/godette.vrm --render "video:$out/avatars.avi" \
+    --side-by-side "$out/side_by_side.avi" 2>"$out/vrm.log"; then
+  cat "$out/vrm.log" >&2
+  exit 1
+fi
 
 echo
 echo "mien demo: outputs in $out/"
 echo "  side_by_side.avi  the camera's frames (left) and the avatar drawn from the stream (right)"
+echo "  avatars.avi       the same with the bundled VRM character (Godette, CC BY 3.0: CREDITS.md) on the right"
 echo "  host.jsonl        the coefficient stream as mien-host received it ($(wc -l < "$out/host.jsonl") frames)"
 echo "  device.jsonl      the device's own copy"
 if [ -z "$video" ]; then

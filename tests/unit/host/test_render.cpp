@@ -195,13 +195,11 @@ TEST(Render, JawOpenMovesTheLowerFaceNotTheEyes) {
   }
 }
 
-// The VRM 0.x and 1.0 Godette of ../shared/avatars, or none when absent.
+// Godette as VRM 0.x (bundled) and, when ../shared/avatars has it, as VRM 1.0.
 std::vector<std::string> godettes() {
-  std::vector<std::string> out;
-  for (const char* file : {"Godette_vrm_v4.vrm", "Godette_vrm1.vrm"}) {
-    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
-    if (std::filesystem::exists(path)) out.push_back(path);
-  }
+  std::vector<std::string> out = {kAvatarDir + "/godette.vrm"};
+  const std::string v1 = std::string(MIEN_SHARED_DATA) + "/../avatars/Godette_vrm1.vrm";
+  if (std::filesystem::exists(v1)) out.push_back(v1);
   return out;
 }
 
@@ -227,11 +225,9 @@ bool boxOf(const std::vector<glm::ivec2>& px, glm::ivec2& lo, glm::ivec2& hi) {
 }
 
 TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
-  // The VRM 0.x and 1.0 Godette of ../shared/avatars through their expressions.
+  // Godette (VRM 0.x, bundled, and 1.0) through its expressions.
   constexpr int w = 320, h = 240;
-  const auto files = godettes();
-  if (files.empty()) GTEST_SKIP() << "shared avatars absent: " << MIEN_SHARED_DATA "/../avatars";
-  for (const std::string& path : files) {
+  for (const std::string& path : godettes()) {
     SCOPED_TRACE(path);
     Scene scene(path, w, h);
     const auto neutral = scene.render({});
@@ -267,9 +263,7 @@ TEST(Render, VrmCharacterTurnsItsHeadNotItsBody) {
   // The head pose turns the humanoid's head and neck joints: the face moves,
   // the shoulders and arms at the bottom of the frame stay.
   constexpr int w = 320, h = 240;
-  const auto files = godettes();
-  if (files.empty()) GTEST_SKIP() << "shared avatars absent: " << MIEN_SHARED_DATA "/../avatars";
-  for (const std::string& path : files) {
+  for (const std::string& path : godettes()) {
     SCOPED_TRACE(path);
     Scene scene(path, w, h);
     ASSERT_TRUE(scene.puppet().avatar().head.present);

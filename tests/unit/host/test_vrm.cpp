@@ -1,5 +1,5 @@
-// VRM avatars: the two Godette files of ../shared/avatars (VRM 0.x and 1.0)
-// load with their expressions through the glTF loader, the specification's
+// VRM avatars: Godette as VRM 0.x (bundled: config/avatars/godette.vrm) and
+// 1.0 (../shared/avatars) loads with its expressions through the glTF loader, the specification's
 // expression samples load and are refused by the puppet with one line (they
 // have no morph targets), bad VRM fields are refused naming the file and the
 // field, and the expression rules (which preset follows which AU, blink
@@ -36,11 +36,11 @@ const Expression* find(const avatar::Avatar& a, const std::string& name) {
 }
 
 TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
-  for (const auto& [file, version] :
-       {std::pair{"Godette_vrm_v4.vrm", "0.x"}, std::pair{"Godette_vrm1.vrm", "1.0"}}) {
-    SCOPED_TRACE(file);
-    const std::string path = sharedAvatar(file);
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  const std::string bundled = MIEN_SOURCE_DIR "/config/avatars/godette.vrm";
+  for (const auto& [path, version] :
+       {std::pair{bundled, "0.x"}, std::pair{sharedAvatar("Godette_vrm1.vrm"), "1.0"}}) {
+    SCOPED_TRACE(path);
+    if (!std::filesystem::exists(path)) continue;  // the 1.0 file is shared data only
     const avatar::Avatar a = avatar::loadAvatar(path);
     EXPECT_EQ(a.vrm, version);
     EXPECT_EQ(a.targetNames.size(), 15u);
@@ -77,8 +77,11 @@ TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
     EXPECT_FALSE(p.expressions().perfectSync());
   }
   // Both face +z (VRM 0.x's -z turned around): the same face box.
-  if (!std::filesystem::exists(sharedAvatar("Godette_vrm_v4.vrm"))) return;
-  const auto f0 = avatar::faceBounds(avatar::loadAvatar(sharedAvatar("Godette_vrm_v4.vrm")));
+  if (!std::filesystem::exists(sharedAvatar("Godette_vrm1.vrm"))) {
+    GTEST_SKIP() << "the 0.x file passed; the 1.0 one is absent: "
+                 << sharedAvatar("Godette_vrm1.vrm");
+  }
+  const auto f0 = avatar::faceBounds(avatar::loadAvatar(bundled));
   const auto f1 = avatar::faceBounds(avatar::loadAvatar(sharedAvatar("Godette_vrm1.vrm")));
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(f0.centre()[i], f1.centre()[i], 0.01f) << i;
 }

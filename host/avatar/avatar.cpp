@@ -600,6 +600,53 @@ void readHeadJoints(Loader& l, const tinygltf::Value& humanoid, bool vrm1) {
   l.out.head.neck = neck >= 0 ? glm::vec3(l.nodeWorld[std::size_t(neck)][3]) : l.out.head.head;
 }
 
+// A plain glTF's morph targets named after a VRM expression preset (any
+// case, VRM 1.0's or 0.x's name: "Angry", "Sad", "Surprised", "Blink_L"...)
+// become that expression, one target each: what three.js's RobotExpressive
+// and many hand-made characters have.
+void presetNamedTargets(Loader& l) {
+  static const char* const kPresets[] = {"happy", "angry",     "sad",        "relaxed", "surprised",
+                                         "aa",    "ih",        "ou",         "ee",      "oh",
+                                         "blink", "blinkLeft", "blinkRight", "joy",     "sorrow",
+                                         "fun",   "blink_l",   "blink_r"};
+  for (std::size_t t = 0; t < l.out.targetNames.size(); ++t) {
+    std::string n = l.out.targetNames[t];
+    for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (const char* preset : kPresets) {
+      std::string p = preset;
+      for (char& c : p) c = char(std::tolower(static_cast<unsigned char>(c)));
+      if (n != p) continue;
+      Expression e;
+      e.name = vrm10Name(p, preset);
+      e.binds.push_back({t, 1.f});
+      l.out.expressions.push_back(std::move(e));
+    }
+  }
+}
+
+// A plain glTF humanoid's head and neck: its nodes named so (any case), for a
+// skinned character that is not VRM (RobotExpressive's "Head" and "Neck").
+tinygltf::Value headNodesByName(const Loader& l) {
+  int neck = -1, head = -1;
+  for (std::size_t i = 0; i < l.m.nodes.size(); ++i) {
+    std::string n = l.m.nodes[i].name;
+    for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (n == "head" && head < 0) head = int(i);
+    if (n == "neck" && neck < 0) neck = int(i);
+  }
+  tinygltf::Value::Object bones;
+  auto bone = [](int node) {
+    tinygltf::Value::Object o;
+    o["node"] = tinygltf::Value(node);
+    return tinygltf::Value(o);
+  };
+  if (head >= 0) bones["head"] = bone(head);
+  if (neck >= 0) bones["neck"] = bone(neck);
+  tinygltf::Value::Object humanoid;
+  humanoid["humanBones"] = tinygltf::Value(bones);
+  return tinygltf::Value(humanoid);
+}
+
 void readVrm(Loader& l) {
   if (const auto it = l.m.extensions.find("VRMC_vrm"); it != l.m.extensions.end()) {
     readVrm1(l, it->second);
@@ -608,6 +655,32 @@ void readVrm(Loader& l) {
     readVrm0(l, it0->second);
     if (it0->second.Has("humanoid")) readHeadJoints(l, it0->second.Get("humanoid"), false);
     turnAround(l.out);
+  } else {
+    presetNamedTargets(l);
+    if (!l.m.skins.empty()) readHeadJoints(l, headNodesByName(l), true);
+  }
+}
+
+// glTF extensions a file may require that the loader cannot read: named in
+// one line instead of tinygltf's complaint about what they left out.
+void refuseUnsupportedExtensions(const uint8_t* data, std::size_t size, std::string_view source) {
+  std::string_view text(reinterpret_cast<const char*>(data), size);
+  if (size >= 20 && std::memcmp(data, "glTF", 4) == 0) {
+    uint32_t len = 0;
+    std::memcpy(&len, data + 12, 4);  // the JSON chunk's length (little-endian hosts)
+    text = std::string_view(reinterpret_cast<const char*>(data) + 20,
+                            std::min<std::size_t>(len, size - 20));
+  }
+  const auto at = text.find("\"extensionsRequired\"");
+  if (at == std::string_view::npos) return;
+  const auto end = text.find(']', at);
+  const std::string_view list = text.substr(at, end == std::string_view::npos ? 256 : end - at);
+  for (const char* ext : {"EXT_meshopt_compression", "KHR_draco_mesh_compression",
+                          "KHR_texture_basisu", "KHR_mesh_quantization"}) {
+    if (list.find(ext) != std::string_view::npos) {
+      fail(source, std::string("needs the glTF extension ") + ext +
+                       ", which mien does not read (export it without that compression)");
+    }
   }
 }
 
@@ -648,6 +721,7 @@ Bounds faceBounds(const Avatar& avatar) {
 }
 
 Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_view source) {
+  refuseUnsupportedExtensions(data, size, source);
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;

@@ -17,6 +17,7 @@
 #include "render/puppet.h"
 #include "rig/arkit_map.h"
 #include "rig/rig.h"
+#include "wire/au_frame.h"
 
 namespace mien::render {
 namespace {
@@ -106,6 +107,42 @@ TEST(VrmAvatar, SpecificationSamplesLoadAndAreRefusedForWantOfMorphTargets) {
       EXPECT_EQ(m.rfind(path + ": VRM 1.0 avatar has", 0), 0u) << m;
       EXPECT_EQ(m.find('\n'), std::string::npos);
     }
+  }
+}
+
+TEST(VrmAvatar, PlainGltfTargetsNamedAfterPresetsAreExpressions) {
+  // three.js's RobotExpressive (CC0): a skinned robot whose head has the
+  // morph targets Angry, Surprised and Sad, and no VRM extension.
+  const std::string path = sharedAvatar("RobotExpressive.glb");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  const avatar::Avatar a = avatar::loadAvatar(path);
+  EXPECT_EQ(a.vrm, "");
+  for (const char* n : {"angry", "surprised", "sad"}) {
+    const Expression* e = find(a, n);
+    ASSERT_NE(e, nullptr) << n;
+    ASSERT_EQ(e->binds.size(), 1u);
+  }
+  Puppet p(avatar::loadAvatar(path), rig::ArkitMap::load(MIEN_SOURCE_DIR "/config/rig/arkit.txt"));
+  EXPECT_EQ(p.expressions().driven(), 3u);
+  rig::AuValues frown{};
+  frown[index(Au::LBI)] = frown[index(Au::RBI)] = 1.f;
+  const auto w = p.weights(frown);
+  const std::size_t angry = find(a, "angry")->binds[0].target;
+  EXPECT_FLOAT_EQ(w[angry], 1.f);
+}
+
+TEST(VrmAvatar, CompressedMeshesAreRefusedNamingTheExtension) {
+  // three.js's Face Cap head (test-only): EXT_meshopt_compression.
+  const std::string path = sharedAvatar("facecap.glb");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  try {
+    avatar::loadAvatar(path);
+    ADD_FAILURE() << "a meshopt-compressed file was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path +
+                  ": needs the glTF extension EXT_meshopt_compression, which mien does not "
+                  "read (export it without that compression)");
   }
 }
 

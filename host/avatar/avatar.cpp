@@ -326,6 +326,9 @@ struct Loader {
         }
       }
       p.texture = textureFor(gp.material, p.baseColor);
+      if (gp.material >= 0 && std::size_t(gp.material) < m.materials.size()) {
+        p.doubleSided = m.materials[std::size_t(gp.material)].doubleSided;
+      }
       if (p.uvs.empty()) p.texture = -1;
       SkinData sd;
       const auto j = gp.attributes.find("JOINTS_0"), w = gp.attributes.find("WEIGHTS_0");

@@ -37,7 +37,8 @@ struct Primitive {
   std::vector<std::vector<glm::vec3>> targetPositions;
   std::vector<std::vector<glm::vec3>> targetNormals;  // may be empty or shorter
   glm::vec4 baseColor{1.f};
-  int texture = -1;  // index into Avatar::images
+  int texture = -1;          // index into Avatar::images
+  bool doubleSided = false;  // the material's: otherwise back faces are not drawn
   // Skinned to a humanoid's head (Avatar::head): per vertex, the weight of
   // the neck's joints below the head (x) and of the head's joints (y); empty
   // when no joint of either moves this primitive.

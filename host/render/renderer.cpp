@@ -158,6 +158,7 @@ struct Renderer::Gpu {
     GLuint texture = 0;
     glm::vec4 baseColor{1.f};
     bool recomputeNormals = true;
+    bool cull = false;  // single-sided material: back faces are skipped
     std::vector<glm::vec3> basePos, baseNormal, pos, normal;
     std::vector<uint32_t> indices;
     std::vector<Target> targets;
@@ -266,6 +267,10 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     p.normal = p.baseNormal;
     p.indices = ap.indices;
     p.baseColor = ap.baseColor;
+    // Back faces are skipped only in VRM files, whose exporters state each
+    // material's sides; the bundled masks (and the emulated camera's face)
+    // are open surfaces drawn from both sides, as before.
+    p.cull = !avatar.vrm.empty() && !ap.doubleSided;
     p.texture = ap.texture >= 0 && std::size_t(ap.texture) < g.textures.size()
                     ? g.textures[std::size_t(ap.texture)]
                     : 0;
@@ -440,6 +445,13 @@ void Renderer::draw(const DrawParams& params) {
     gl_.glBindBuffer(GL_ARRAY_BUFFER, p.dynamicVbo);
     gl_.glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(p.interleaved.size() * sizeof(float)),
                         p.interleaved.data());
+    // glTF's single-sided materials: back faces are not drawn (half the
+    // fragments of a closed body).
+    if (p.cull) {
+      gl_.glEnable(GL_CULL_FACE);
+    } else {
+      gl_.glDisable(GL_CULL_FACE);
+    }
     gl_.glUniform4fv(g.uBaseColor, 1, glm::value_ptr(p.baseColor));
     gl_.glUniform1i(g.uHasTexture, p.texture ? 1 : 0);
     gl_.glBindTexture(GL_TEXTURE_2D, p.texture);

@@ -34,6 +34,8 @@ const char* const kHostUsage =
     "                      or video:PATH (MJPG .avi)\n"
     "  --avatar PATH       a .glb avatar (default: config/avatars/human.glb)\n"
     "  --side-by-side VID  put the camera's video VID left of the avatar (offscreen/video)\n"
+    "  --mirror            the avatar acts as a mirror (your left eye closes its right one);\n"
+    "                      by default it copies you side for side\n"
     "  --size WxH          avatar image size (default 640x480)\n"
     "  --video-fps F       frame rate written into video:PATH (default 30)\n";
 
@@ -89,6 +91,7 @@ void apply(const toml::table& root, const std::string& origin, HostConfig& c) {
     t.str("avatar", avatar);
     if (!avatar.empty()) c.avatar = avatar;
     t.str("side_by_side", c.sideBySide);
+    t.boolean("mirror", c.mirror);
     t.integer("width", c.width, 16, 4096);
     t.integer("height", c.height, 16, 4096);
     t.number("video_fps", c.videoFps, 1, 999);
@@ -205,6 +208,8 @@ HostConfig parseHostArgs(int argc, const char* const* argv) {
       c.avatar = args.value();
     } else if (args.is("--side-by-side")) {
       c.sideBySide = args.value();
+    } else if (args.is("--mirror")) {
+      c.mirror = true;
     } else if (args.is("--size")) {
       std::tie(c.width, c.height) = args.size(16, 4096);
     } else if (args.is("--video-fps")) {

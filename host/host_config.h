@@ -28,6 +28,7 @@ struct HostConfig {
   std::string renderMode;  // window, offscreen:DIR, video:PATH; "": no avatar
   std::string avatar = MIEN_DEFAULT_AVATAR_DIR "/human.glb";
   std::string sideBySide;  // the camera's video, left of the avatar
+  bool mirror = false;     // the avatar acts as a mirror (else it copies the person)
   int width = 640, height = 480;
   double videoFps = 30;
   int renderDevice = -1;  // the device drawn; -1: the first seen

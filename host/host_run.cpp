@@ -64,6 +64,7 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
     h->avatar_ = render::openAvatarOutput(config.renderMode, config.avatar, config.sideBySide,
                                           config.width, config.height, config.videoFps, error);
     if (!h->avatar_) return nullptr;
+    h->avatar_->mirror = config.mirror;
   }
   h->renderDevice_ = config.renderDevice;
   if (config.latency) h->latencies_.reserve(std::size_t(1) << 22);

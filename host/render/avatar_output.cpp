@@ -62,10 +62,13 @@ std::unique_ptr<AvatarOutput> openAvatarOutput(const std::string& mode, const st
 }
 
 bool drawFrame(AvatarOutput& o, const AuFrame& frame) {
-  o.params.weights = o.puppet->weights(rig::auValues(frame));
-  // The avatar keeps its place on screen and turns the way the head turns.
-  o.params.pose.rotation = {frame.pose.rx.toFloat(), frame.pose.ry.toFloat(),
-                            frame.pose.rz.toFloat()};
+  const rig::AuValues au = rig::auValues(frame);
+  o.params.weights = o.puppet->weights(o.mirror ? rig::mirrored(au) : au);
+  // The avatar keeps its place on screen and turns the way the head turns
+  // (mirrored: the nod kept, the turn and the tilt reversed).
+  const float s = o.mirror ? -1.f : 1.f;
+  o.params.pose.rotation = {frame.pose.rx.toFloat(), s * frame.pose.ry.toFloat(),
+                            s * frame.pose.rz.toFloat()};
   o.renderer->draw(o.params);
   if (!o.writer) return true;
   const int w = o.renderer->width(), h = o.renderer->height();

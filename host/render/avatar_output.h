@@ -22,6 +22,9 @@ struct AvatarOutput {
   std::unique_ptr<FrameWriter> writer;  // offscreen / video
   std::unique_ptr<InputVideo> input;    // side by side
   DrawParams params;
+  // The avatar acts as a mirror: the person's left side moves its right
+  // (AUs swapped, rig::mirrored) and the turn and tilt reverse.
+  bool mirror = false;
   std::vector<uint8_t> avatarRgb, inputRgb, composed;
   int inputWidth = 0;
 

@@ -20,8 +20,8 @@ bool sameName(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-ExpressionDriver::ExpressionDriver(const std::vector<avatar::Expression>& expressions, bool mirror)
-    : weights_(expressions.size(), 0.f), mirror_(mirror) {
+ExpressionDriver::ExpressionDriver(const std::vector<avatar::Expression>& expressions)
+    : weights_(expressions.size(), 0.f) {
   // Perfect sync: any expression named after an ARKit blendshape.
   for (const auto& e : expressions) {
     for (std::string_view n : rig::kArkitNames) perfectSync_ = perfectSync_ || sameName(e.name, n);
@@ -60,8 +60,7 @@ ExpressionDriver::ExpressionDriver(const std::vector<avatar::Expression>& expres
 void ExpressionDriver::apply(const rig::TargetWeights& rig, const rig::ArkitWeights& arkit,
                              std::span<float> targets) {
   const rig::VrmWeights preset = rig::vrmWeights(rig);
-  float closeLeft = preset[0], closeRight = preset[1];  // Blink_L, Blink_R
-  if (mirror_) std::swap(closeLeft, closeRight);
+  const float closeLeft = preset[0], closeRight = preset[1];  // Blink_L, Blink_R
   const float both = std::min(closeLeft, closeRight);
   auto brow = [&](rig::Target t) { return rig[rig::index(t)]; };
   const float surprised =
@@ -90,20 +89,9 @@ void ExpressionDriver::apply(const rig::TargetWeights& rig, const rig::ArkitWeig
       case Source::Surprised:
         w = surprised;
         break;
-      case Source::Arkit: {
-        std::size_t k = x.index;
-        if (mirror_) {
-          const std::string_view n = rig::kArkitNames[k];
-          const bool l = n.ends_with("Left"), r = n.ends_with("Right");
-          if (l || r) {
-            const std::string other =
-                std::string(n.substr(0, n.size() - (l ? 4 : 5))) + (l ? "Right" : "Left");
-            if (const auto o = rig::arkitIndex(other)) k = *o;
-          }
-        }
-        w = arkit[k];
+      case Source::Arkit:
+        w = arkit[x.index];
         break;
-      }
     }
     w = std::clamp(w, 0.f, 1.f);
     if (x.e->isBinary) w = w > 0.5f ? 1.f : 0.f;

@@ -23,9 +23,10 @@ namespace mien::render {
 
 class ExpressionDriver {
  public:
-  // mirror: the avatar acts as a mirror (its left eye blinks with the
-  // person's right one); otherwise it copies the person side for side.
-  ExpressionDriver(const std::vector<avatar::Expression>& expressions, bool mirror = false);
+  // Left and right are the person's own (the avatar copies the person side
+  // for side); an avatar that acts as a mirror gets mirrored AUs
+  // (rig::mirrored), which swap everything downstream at once.
+  explicit ExpressionDriver(const std::vector<avatar::Expression>& expressions);
 
   bool empty() const { return exprs_.empty(); }
   // Expressions that mien drives and that move a morph target (not neutral,
@@ -62,7 +63,6 @@ class ExpressionDriver {
   std::size_t driven_ = 0;
   bool perfectSync_ = false;
   bool splitBlink_ = false;  // blink, blinkLeft and blinkRight all present
-  bool mirror_ = false;
 };
 
 }  // namespace mien::render

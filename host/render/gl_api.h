@@ -17,13 +17,14 @@ using GlProc = void (*)();
 // X(name): every function, core since GL 3.1 at the latest.
 #define MIEN_GL_FUNCTIONS(X)                                                                       \
   X(glGetString)                                                                                   \
-  X(glGetIntegerv) X(glGetError) X(glViewport) X(glClearColor) X(glClear) X(glEnable) X(glDisable) \
-      X(glDepthFunc) X(glReadPixels) X(glPixelStorei) X(glFinish) X(glGenTextures) X(              \
-          glBindTexture) X(glTexImage2D) X(glTexParameteri) X(glGenerateMipmap) X(glActiveTexture) \
-          X(glDeleteTextures) X(glCreateShader) X(glShaderSource) X(glCompileShader)               \
-              X(glGetShaderiv) X(glGetShaderInfoLog) X(glCreateProgram) X(glAttachShader)          \
-                  X(glBindAttribLocation) X(glBindFragDataLocation) X(glLinkProgram)               \
-                      X(glGetProgramiv) X(glGetProgramInfoLog) X(glUseProgram) X(glDeleteShader)   \
+  X(glGetIntegerv)                                                                                 \
+  X(glGetError) X(glViewport) X(glClearColor) X(glClear) X(glEnable) X(glDisable) X(glDepthFunc)   \
+      X(glReadPixels) X(glPixelStorei) X(glFinish) X(glGenTextures) X(glBindTexture)               \
+          X(glTexImage2D) X(glTexParameteri) X(glGenerateMipmap) X(glActiveTexture)                \
+              X(glDeleteTextures) X(glCreateShader) X(glShaderSource) X(glCompileShader)           \
+                  X(glGetShaderiv) X(glGetShaderInfoLog) X(glCreateProgram) X(glAttachShader)      \
+                      X(glBindAttribLocation) X(glBindFragDataLocation) X(glLinkProgram) X(        \
+                          glGetProgramiv) X(glGetProgramInfoLog) X(glUseProgram) X(glDeleteShader) \
                           X(glDeleteProgram) X(glGetUniformLocation) X(glUniformMatrix4fv)         \
                               X(glUniformMatrix3fv) X(glUniform1i) X(glUniform1f) X(glUniform3fv)  \
                                   X(glUniform4fv) X(glGenVertexArrays) X(glBindVertexArray)        \

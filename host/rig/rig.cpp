@@ -26,4 +26,13 @@ AuValues auValues(const AuFrame& frame) {
   return v;
 }
 
+AuValues mirrored(const AuValues& au) {
+  AuValues m = au;
+  for (auto [l, r] : {std::pair{Au::LBV, Au::RBV}, std::pair{Au::LBI, Au::RBI},
+                      std::pair{Au::LEC, Au::REC}, std::pair{Au::LCV, Au::RCV}}) {
+    std::swap(m[index(l)], m[index(r)]);
+  }
+  return m;
+}
+
 }  // namespace mien::rig

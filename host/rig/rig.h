@@ -85,4 +85,9 @@ TargetWeights targetWeights(const AuValues& au);
 // The AUs of a wire frame as floats.
 AuValues auValues(const AuFrame& frame);
 
+// The AUs of the person's mirror image: each left AU swapped with its right
+// one (LBV/RBV, LBI/RBI, LEC/REC, LCV/RCV); the rest unchanged. For avatars
+// that act as a mirror (mien-host --mirror).
+AuValues mirrored(const AuValues& au);
+
 }  // namespace mien::rig

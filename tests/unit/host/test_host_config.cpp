@@ -201,6 +201,15 @@ TEST(HostConfig, BadFlagsGiveOneLineAndTheHelpPointer) {
             "cannot read config /no/such/host.toml");
 }
 
+TEST(HostConfig, MirrorFromTheFileOrTheFlag) {
+  HostConfig c;
+  loadHostConfigText("[render]\nmirror = true\n", "h.toml", c);
+  EXPECT_TRUE(c.mirror);
+  EXPECT_FALSE(HostConfig{}.mirror);
+  EXPECT_TRUE(parse({"--listen", "udp:9100", "--mirror"}).mirror);
+  EXPECT_EQ(loadError("[render]\nmirror = 1"), "h.toml: render.mirror: must be true or false");
+}
+
 TEST(ForwardSpec, OsfTakesTheDevicesFrameSizeAndFocalLength) {
   std::string error;
   const auto s = forward::parseForwardSpec("osf:127.0.0.1:11573?size=1280x720&focal=900", error);

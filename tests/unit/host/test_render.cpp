@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "render/avatar_output.h"
 #include "render/frame_output.h"
 #include "render/gl_context.h"
 #include "render/puppet.h"
@@ -279,6 +280,35 @@ TEST(Render, VrmCharacterTurnsItsHeadNotItsBody) {
     EXPECT_GT(face, std::size_t(w * h / 20)) << "the face turns";
     EXPECT_EQ(arms, 0u) << "the shoulders and arms stay";
   }
+}
+
+TEST(Render, MirrorOptionClosesTheAvatarsOtherEye) {
+  // mien-host --mirror, through the host's avatar output (offscreen PNGs).
+  const std::string dir = std::filesystem::temp_directory_path() / "mien_mirror_test";
+  std::filesystem::create_directories(dir);
+  std::string error;
+  auto out =
+      openAvatarOutput("offscreen:" + dir, kAvatarDir + "/godette.vrm", "", 320, 240, 30, error);
+  ASSERT_TRUE(out) << error;
+  auto draw = [&](bool mirror, float lec) {
+    AuFrame f;
+    f.flags = frame_flags::kFacePresent;
+    f[Au::LEC] = fixed::Q1_14(double(lec));
+    out->mirror = mirror;
+    EXPECT_TRUE(drawFrame(*out, f));
+    return out->avatarRgb;
+  };
+  const auto open = draw(false, 0.f), wink = draw(false, 1.f), mirrored = draw(true, 1.f);
+  auto meanX = [](const std::vector<glm::ivec2>& px) {
+    double x = 0;
+    for (const auto& p : px) x += p.x;
+    return px.empty() ? -1.0 : x / double(px.size());
+  };
+  // The person's left eye: the avatar's left, on the image's right; mirrored,
+  // the avatar's right eye, on the image's left.
+  EXPECT_GT(meanX(changed(open, wink, 320, 240)), 160 + 20);
+  EXPECT_LT(meanX(changed(open, mirrored, 320, 240)), 160 - 20);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Render, LeftEyeCloseChangesTheImageRightSide) {

@@ -267,9 +267,12 @@ TEST(ExpressionDriver, PresetsFollowTheRigAndABothEyesBlinkIsTheArtists) {
   d2.apply(rig, rig::ArkitWeights{}, t2);
   EXPECT_FLOAT_EQ(t2[0], 1.f);
   EXPECT_FLOAT_EQ(t2[1], 0.6f);
-  // Mirrored: the avatar's left eye closes with the person's right.
-  ExpressionDriver m(lr, true);
-  m.apply(rig, rig::ArkitWeights{}, t2 = {0.f, 0.f});
+  // Mirrored AUs (mien-host --mirror): the avatar's left eye closes with the
+  // person's right.
+  rig::AuValues au{};
+  au[index(Au::LEC)] = 1.f;
+  au[index(Au::REC)] = 0.6f;
+  d2.apply(rig::targetWeights(rig::mirrored(au)), rig::ArkitWeights{}, t2 = {0.f, 0.f});
   EXPECT_FLOAT_EQ(t2[0], 0.6f);
   EXPECT_FLOAT_EQ(t2[1], 1.f);
 }
@@ -318,9 +321,19 @@ TEST(ExpressionDriver, PerfectSyncExpressionsTakeTheArkitWeights) {
   EXPECT_FLOAT_EQ(t[0], 0.7f);  // by name, whatever its case
   EXPECT_FLOAT_EQ(t[1], 0.3f);
   EXPECT_FLOAT_EQ(t[2], 0.f);  // the presets give way to perfect sync
-  ExpressionDriver m(ex, true);
-  m.apply(rig::TargetWeights{}, a, t = {0.f, 0.f, 0.f});
-  EXPECT_FLOAT_EQ(t[0], 0.2f);  // mirrored: the other eye's
+}
+
+TEST(Mirror, SwapsEachLeftAuWithItsRight) {
+  rig::AuValues au{};
+  for (std::size_t i = 0; i < kAuCount; ++i) au[i] = 0.1f * float(i + 1);
+  const rig::AuValues m = rig::mirrored(au);
+  for (auto [l, r] : {std::pair{Au::LBV, Au::RBV}, std::pair{Au::LBI, Au::RBI},
+                      std::pair{Au::LEC, Au::REC}, std::pair{Au::LCV, Au::RCV}}) {
+    EXPECT_EQ(m[index(l)], au[index(r)]);
+    EXPECT_EQ(m[index(r)], au[index(l)]);
+  }
+  for (Au a : {Au::DCH, Au::CLV, Au::CJV}) EXPECT_EQ(m[index(a)], au[index(a)]);
+  EXPECT_EQ(rig::mirrored(m), au);
 }
 
 }  // namespace

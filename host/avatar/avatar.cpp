@@ -192,6 +192,30 @@ std::vector<std::string> meshTargetNames(const tinygltf::Mesh& mesh, std::size_t
   return names;
 }
 
+// A finite number in [lo, hi] from `v`, or `fallback`.
+float numberOr(const tinygltf::Value& v, float lo, float hi, float fallback) {
+  if (!v.IsNumber()) return fallback;
+  const double d = v.GetNumberAsDouble();
+  return std::isfinite(d) ? float(std::clamp(d, double(lo), double(hi))) : fallback;
+}
+
+// An RGB colour in [0, 1] from the first three numbers of `v`, or `fallback`.
+glm::vec3 colourOr(const tinygltf::Value& v, glm::vec3 fallback) {
+  if (!v.IsArray() || v.ArrayLen() < 3) return fallback;
+  glm::vec3 c;
+  for (int i = 0; i < 3; ++i) c[i] = numberOr(v.Get(i), 0.f, 1.f, fallback[i]);
+  return c;
+}
+
+// VRM 1.0's VRMC_materials_mtoon: shadeColorFactor, shadingToonyFactor,
+// shadingShiftFactor (the shade texture is taken to be the base one).
+void toonFromMtoon1(const tinygltf::Value& e, Primitive& p) {
+  p.shading = Shading::Toon;
+  p.shadeColor = colourOr(e.Get("shadeColorFactor"), glm::vec3(1.f));
+  p.shadeToony = numberOr(e.Get("shadingToonyFactor"), 0.f, 1.f, 0.9f);
+  p.shadeShift = numberOr(e.Get("shadingShiftFactor"), -1.f, 1.f, 0.f);
+}
+
 struct Loader {
   const tinygltf::Model& m;
   std::string_view source;
@@ -327,7 +351,14 @@ struct Loader {
       }
       p.texture = textureFor(gp.material, p.baseColor);
       if (gp.material >= 0 && std::size_t(gp.material) < m.materials.size()) {
-        p.doubleSided = m.materials[std::size_t(gp.material)].doubleSided;
+        const tinygltf::Material& mat = m.materials[std::size_t(gp.material)];
+        p.material = gp.material;
+        p.doubleSided = mat.doubleSided;
+        if (mat.extensions.count("KHR_materials_unlit")) p.shading = Shading::Unlit;
+        if (const auto it = mat.extensions.find("VRMC_materials_mtoon");
+            it != mat.extensions.end()) {
+          toonFromMtoon1(it->second, p);
+        }
       }
       if (p.uvs.empty()) p.texture = -1;
       SkinData sd;
@@ -430,8 +461,30 @@ std::size_t bindSlot(const Loader& l, int mesh, int target, const std::string& f
   return slots[std::size_t(target)];
 }
 
+// VRM 0.x's materialProperties (by material name): "VRM/MToon" materials are
+// toon-shaded with their _ShadeColor, _ShadeToony and _ShadeShift.
+void readVrm0Materials(Loader& l, const tinygltf::Value& vrm) {
+  const tinygltf::Value& props = vrm.Get("materialProperties");
+  for (std::size_t i = 0; props.IsArray() && i < props.ArrayLen(); ++i) {
+    const tinygltf::Value& mp = props.Get(int(i));
+    if (!mp.IsObject() || !mp.Get("shader").IsString() ||
+        mp.Get("shader").Get<std::string>() != "VRM/MToon" || !mp.Get("name").IsString()) {
+      continue;
+    }
+    const std::string name = mp.Get("name").Get<std::string>();
+    for (Primitive& p : l.out.primitives) {
+      if (p.material < 0 || l.m.materials[std::size_t(p.material)].name != name) continue;
+      p.shading = Shading::Toon;
+      p.shadeColor = colourOr(mp.Get("vectorProperties").Get("_ShadeColor"), glm::vec3(1.f));
+      p.shadeToony = numberOr(mp.Get("floatProperties").Get("_ShadeToony"), 0.f, 1.f, 0.9f);
+      p.shadeShift = numberOr(mp.Get("floatProperties").Get("_ShadeShift"), -1.f, 1.f, 0.f);
+    }
+  }
+}
+
 void readVrm0(Loader& l, const tinygltf::Value& vrm) {
   l.out.vrm = "0.x";
+  readVrm0Materials(l, vrm);
   if (!vrm.Has("blendShapeMaster")) return;
   const tinygltf::Value& groups = vrm.Get("blendShapeMaster").Get("blendShapeGroups");
   if (!groups.IsArray()) return;

@@ -26,6 +26,12 @@ struct Image {
   std::string mimeType;
 };
 
+// How a primitive is shaded: lit (Lambert and a specular highlight),
+// unlit (KHR_materials_unlit: its colour as it is) or toon (an approximation
+// of VRM's MToon: the lit colour facing the light, the shade colour facing
+// away, the band between them 1 - toony wide, moved by shift).
+enum class Shading { Lit = 0, Unlit = 1, Toon = 2 };
+
 struct Primitive {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;  // empty: the renderer recomputes them after morphing
@@ -39,6 +45,11 @@ struct Primitive {
   glm::vec4 baseColor{1.f};
   int texture = -1;          // index into Avatar::images
   bool doubleSided = false;  // the material's: otherwise back faces are not drawn
+  int material = -1;         // the glTF material's index (-1: none)
+  Shading shading = Shading::Lit;
+  glm::vec3 shadeColor{1.f};  // toon: the shade side's colour, times the base colour
+  float shadeToony = 0.9f;
+  float shadeShift = 0.f;
   // Skinned to a humanoid's head (Avatar::head): per vertex, the weight of
   // the neck's joints below the head (x) and of the head's joints (y); empty
   // when no joint of either moves this primitive.

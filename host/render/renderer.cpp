@@ -60,6 +60,13 @@ uniform vec3 uLightColour;
 uniform float uAmbient;
 uniform float uDiffuse;
 uniform float uSpecular;
+// 0: lit (Lambert + specular), 1: unlit (KHR_materials_unlit), 2: toon (an
+// MToon approximation: the lit colour on the side towards the light, the
+// shade colour away from it, with a band whose width is 1 - toony).
+uniform int uShading;
+uniform vec3 uShadeColor;
+uniform float uToony;
+uniform float uShadeShift;
 out vec4 fragColor;
 void main() {
   vec3 n = normalize(vNormal);
@@ -68,6 +75,16 @@ void main() {
   if (dot(n, toEye) < 0.0) n = -n;
   vec4 albedo = uBaseColor * vColor;
   if (uHasTexture != 0) albedo *= texture(uTexture, vUv);
+  if (uShading == 1) {
+    fragColor = vec4(albedo.rgb, 1.0);
+    return;
+  }
+  if (uShading == 2) {
+    float lo = -1.0 + uToony, hi = 1.0 - uToony;
+    float t = clamp((dot(n, uTowardsLight) + uShadeShift - lo) / max(hi - lo, 1e-4), 0.0, 1.0);
+    fragColor = vec4(mix(uShadeColor * albedo.rgb, albedo.rgb, t) * uLightColour, 1.0);
+    return;
+  }
   float d = max(dot(n, uTowardsLight), 0.0);
   vec3 h = normalize(uTowardsLight + toEye);
   float s = uSpecular * pow(max(dot(n, h), 0.0), 24.0);
@@ -159,6 +176,9 @@ struct Renderer::Gpu {
     glm::vec4 baseColor{1.f};
     bool recomputeNormals = true;
     bool cull = false;  // single-sided material: back faces are skipped
+    avatar::Shading shading = avatar::Shading::Lit;
+    glm::vec3 shadeColor{1.f};
+    float toony = 0.9f, shadeShift = 0.f;
     std::vector<glm::vec3> basePos, baseNormal, pos, normal;
     std::vector<uint32_t> indices;
     std::vector<Target> targets;
@@ -169,7 +189,8 @@ struct Renderer::Gpu {
   GLuint program = 0;
   GLint uModelView = -1, uProjection = -1, uNormalMatrix = -1, uTexture = -1, uHasTexture = -1,
         uBaseColor = -1, uTowardsLight = -1, uLightColour = -1, uAmbient = -1, uDiffuse = -1,
-        uSpecular = -1, uNeck = -1, uHead = -1;
+        uSpecular = -1, uNeck = -1, uHead = -1, uShading = -1, uShadeColor = -1, uToony = -1,
+        uShadeShift = -1;
 };
 
 namespace {
@@ -238,6 +259,10 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
   g.uDiffuse = loc("uDiffuse");
   g.uSpecular = loc("uSpecular");
   g.uNeck = loc("uNeck");
+  g.uShading = loc("uShading");
+  g.uShadeColor = loc("uShadeColor");
+  g.uToony = loc("uToony");
+  g.uShadeShift = loc("uShadeShift");
   g.uHead = loc("uHead");
   head_ = avatar.head;
 
@@ -267,6 +292,10 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     p.normal = p.baseNormal;
     p.indices = ap.indices;
     p.baseColor = ap.baseColor;
+    p.shading = ap.shading;
+    p.shadeColor = ap.shadeColor;
+    p.toony = ap.shadeToony;
+    p.shadeShift = ap.shadeShift;
     // Back faces are skipped only in VRM files, whose exporters state each
     // material's sides; the bundled masks (and the emulated camera's face)
     // are open surfaces drawn from both sides, as before.
@@ -453,6 +482,10 @@ void Renderer::draw(const DrawParams& params) {
       gl_.glDisable(GL_CULL_FACE);
     }
     gl_.glUniform4fv(g.uBaseColor, 1, glm::value_ptr(p.baseColor));
+    gl_.glUniform1i(g.uShading, int(p.shading));
+    gl_.glUniform3fv(g.uShadeColor, 1, glm::value_ptr(p.shadeColor));
+    gl_.glUniform1f(g.uToony, p.toony);
+    gl_.glUniform1f(g.uShadeShift, p.shadeShift);
     gl_.glUniform1i(g.uHasTexture, p.texture ? 1 : 0);
     gl_.glBindTexture(GL_TEXTURE_2D, p.texture);
     gl_.glDrawElements(GL_TRIANGLES, p.indexCount, GL_UNSIGNED_INT, nullptr);

@@ -311,6 +311,57 @@ TEST(Render, MirrorOptionClosesTheAvatarsOtherEye) {
   std::filesystem::remove_all(dir);
 }
 
+// A 20 cm square facing the camera in one colour, shaded as asked.
+avatar::Avatar square(avatar::Shading shading) {
+  avatar::Avatar a;
+  avatar::Primitive p;
+  p.positions = {{-0.1f, -0.1f, 0.f}, {0.1f, -0.1f, 0.f}, {0.1f, 0.1f, 0.f}, {-0.1f, 0.1f, 0.f}};
+  p.normals.assign(4, glm::vec3(0.f, 0.f, 1.f));
+  p.indices = {0, 1, 2, 0, 2, 3};
+  p.baseColor = glm::vec4(0.8f, 0.4f, 0.2f, 1.f);
+  p.shading = shading;
+  p.shadeColor = glm::vec3(0.5f);
+  p.shadeToony = 1.f;  // a hard step between the lit and the shade colour
+  a.primitives.push_back(p);
+  return a;
+}
+
+// The centre pixel of the square under a light towards (0, 0, z) in camera axes.
+glm::ivec3 centrePixel(const avatar::Avatar& a, float lightZ) {
+  std::string error;
+  auto ctx = createOffscreenContext(64, 64, error);
+  EXPECT_TRUE(ctx) << error;
+  Renderer r(*ctx, a);
+  DrawParams p;
+  p.pose = framingPose(a, 64, 64, p.camera);
+  p.lighting.towardsLight = glm::vec3(0.f, 0.f, lightZ);
+  r.draw(p);
+  std::vector<uint8_t> rgb(64 * 64 * 3);
+  r.readRgb(rgb);
+  const std::size_t i = (32 * 64 + 32) * 3;
+  return {rgb[i], rgb[i + 1], rgb[i + 2]};
+}
+
+TEST(Render, UnlitAndToonMaterialsShadeAsTheySay) {
+  // Unlit (KHR_materials_unlit): its colour whatever the light.
+  const glm::ivec3 colour(204, 102, 51);
+  for (float z : {-1.f, 1.f}) {
+    const glm::ivec3 c = centrePixel(square(avatar::Shading::Unlit), z);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], colour[k], 1) << k;
+  }
+  // Toon (MToon): the lit colour facing the light (the camera looks along +z:
+  // a light towards -z is in front), the shade colour (half) facing away.
+  const glm::ivec3 lit = centrePixel(square(avatar::Shading::Toon), -1.f);
+  const glm::ivec3 shade = centrePixel(square(avatar::Shading::Toon), 1.f);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(lit[k], colour[k], 1) << k;
+    EXPECT_NEAR(shade[k], colour[k] / 2, 1) << k;
+  }
+  // Lit (the default) is darker away from the light than towards it.
+  EXPECT_LT(centrePixel(square(avatar::Shading::Lit), 1.f).r,
+            centrePixel(square(avatar::Shading::Lit), -1.f).r);
+}
+
 TEST(Render, LeftEyeCloseChangesTheImageRightSide) {
   // The person's left eye is on the image's right (an unmirrored camera view).
   constexpr int w = 320, h = 240;

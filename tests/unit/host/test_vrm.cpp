@@ -75,6 +75,16 @@ TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
     }
     EXPECT_GT(onHead, 500u);
     EXPECT_GT(onNeither, 500u);
+    // MToon materials (0.x materialProperties, 1.0 VRMC_materials_mtoon) are
+    // toon-shaded with the file's shade colour: the face's is a light mauve.
+    std::size_t toon = 0;
+    for (const auto& prim : a.primitives) {
+      if (prim.shading != avatar::Shading::Toon) continue;
+      ++toon;
+      EXPECT_GT(prim.shadeToony, 0.5f);
+      EXPECT_LT(prim.shadeColor.g, 1.f);
+    }
+    EXPECT_GE(toon, 2u);
     EXPECT_FALSE(p.expressions().perfectSync());
   }
   // Both face +z (VRM 0.x's -z turned around): the same face box.

@@ -12,8 +12,8 @@ packages=(
   libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev libsodium-dev
   # host (nlohmann-json: the recording reader, host/replay)
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  # tests and benchmarks (xvfb: the window renderer's test without a screen)
+  libgtest-dev libgmock-dev libbenchmark-dev valgrind xvfb
   # the face-state tools' convention tests (tests/tools)
   python3-numpy python3-scipy python3-pil
 )

@@ -11,6 +11,9 @@
 // (writes tests/data/render/*.png in the source tree; review them and commit).
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <csignal>
 
 #include <cmath>
 #include <cstdlib>
@@ -462,6 +465,96 @@ TEST(Render, OffscreenRejectsBadSizes) {
   EXPECT_EQ(createOffscreenContext(0, 480, error), nullptr);
   EXPECT_FALSE(error.empty());
   EXPECT_EQ(createOffscreenContext(640, 100000, error), nullptr);
+}
+
+// An X server for the window test: the display given, or a private Xvfb
+// (Debian's xvfb) on a free display number, stopped when this goes away.
+class XServer {
+ public:
+  XServer() {
+    if (const char* d = std::getenv("DISPLAY"); d && *d) {
+      ok_ = true;
+      return;
+    }
+    for (int n = 90; n < 100 && pid_ <= 0; ++n) {
+      const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n);
+      if (std::filesystem::exists(sock) ||
+          std::filesystem::exists("/tmp/.X" + std::to_string(n) + "-lock")) {
+        continue;
+      }
+      const std::string display = ":" + std::to_string(n);
+      pid_ = ::fork();
+      if (pid_ == 0) {
+        ::execlp("Xvfb", "Xvfb", display.c_str(), "-screen", "0", "640x480x24", "-nolisten", "tcp",
+                 static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      for (int i = 0; i < 100 && pid_ > 0; ++i) {  // up to 5 s for its socket
+        int status = 0;
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;  // it exited: no Xvfb
+        if (pid_ > 0 && std::filesystem::exists(sock)) {
+          ::setenv("DISPLAY", display.c_str(), 1);
+          ok_ = true;
+          return;
+        }
+        ::usleep(50000);
+      }
+    }
+  }
+  ~XServer() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+      ::unsetenv("DISPLAY");
+    }
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  pid_t pid_ = -1;
+  bool ok_ = false;
+};
+
+TEST(Render, WindowUnderXvfbDrawsWhatOffscreenDraws) {
+  // The same frame of the VRM character through OSMesa and through a GLFW
+  // window on an X server (a private Xvfb when there is no display).
+  XServer x;
+  if (!x.ok()) GTEST_SKIP() << "no display, and no Xvfb to start one (Debian package xvfb)";
+  constexpr int w = 320, h = 240;
+  Puppet puppet = Puppet::load(kAvatarDir + "/godette.vrm");
+  rig::AuValues au{};
+  au[index(Au::CJV)] = 0.6f;
+  au[index(Au::LEC)] = 1.f;
+  std::vector<std::vector<uint8_t>> images;
+  for (bool window : {false, true}) {
+    std::string error;
+    auto ctx = window ? createWindowContext(w, h, "mien test", false, error)
+                      : createOffscreenContext(w, h, error);
+    ASSERT_TRUE(ctx) << error;
+    Renderer r(*ctx, puppet.avatar());
+    DrawParams p;
+    p.pose = framingPose(puppet.avatar(), w, h, p.camera);
+    p.pose.rotation = glm::vec3(0.1f, 0.3f, 0.f);
+    p.weights = puppet.weights(au);
+    r.draw(p);
+    images.emplace_back(std::size_t(w * h * 3));
+    r.readRgb(images.back());
+  }
+  std::size_t off = 0;
+  double sum = 0;
+  for (std::size_t i = 0; i < images[0].size(); ++i) {
+    const int d = std::abs(int(images[0][i]) - int(images[1][i]));
+    sum += d;
+    off += d > 8;
+  }
+  EXPECT_LE(sum / double(images[0].size()), 1.0);
+  EXPECT_LE(off, images[0].size() / 200) << "channels more than 8 apart";
+  // Both drew the character (not two blank or unread frames).
+  for (const auto& im : images) {
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < im.size(); i += 3) lit += im[i] + im[i + 1] + im[i + 2] > 200;
+    EXPECT_GT(lit, std::size_t(w * h / 4));
+  }
 }
 
 TEST(Render, WindowWithoutDisplayFailsWithOneLine) {

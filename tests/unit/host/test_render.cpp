@@ -16,6 +16,7 @@
 #include <csignal>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -547,6 +548,8 @@ TEST(Render, WindowUnderXvfbDrawsWhatOffscreenDraws) {
     sum += d;
     off += d > 8;
   }
+  std::printf("window against offscreen: mean channel difference %.4f, %zu channels over 8\n",
+              sum / double(images[0].size()), off);
   EXPECT_LE(sum / double(images[0].size()), 1.0);
   EXPECT_LE(off, images[0].size() / 200) << "channels more than 8 apart";
   // Both drew the character (not two blank or unread frames).

@@ -776,6 +776,28 @@ Bounds faceBounds(const Avatar& avatar) {
   return {lo, hi};
 }
 
+Bounds headAndShoulders(const Avatar& avatar) {
+  if (!avatar.head.present) return faceBounds(avatar);
+  // The head: every vertex mostly on the head's joints (hair included).
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const auto& p : avatar.primitives) {
+    for (std::size_t i = 0; i < p.headWeights.size(); ++i) {
+      if (p.headWeights[i].y < 0.5f) continue;
+      lo = glm::min(lo, p.positions[i]);
+      hi = glm::max(hi, p.positions[i]);
+    }
+  }
+  if (lo.x > hi.x) return faceBounds(avatar);
+  // Down to the shoulders: a fifth of a head below the neck joint, and 0.7 of
+  // the head's height each side of its centre.
+  const float headHeight = hi.y - lo.y;
+  const float cx = 0.5f * (lo.x + hi.x);
+  lo.y = std::min(lo.y, avatar.head.neck.y - 0.2f * headHeight);
+  lo.x = std::min(lo.x, cx - 0.7f * headHeight);
+  hi.x = std::max(hi.x, cx + 0.7f * headHeight);
+  return {lo, hi};
+}
+
 Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_view source) {
   refuseUnsupportedExtensions(data, size, source);
   tinygltf::TinyGLTF loader;

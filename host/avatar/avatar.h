@@ -109,6 +109,10 @@ Bounds meshBounds(const Avatar& avatar);
 // The box around the vertices that some target moves (the face of a
 // full-body avatar); the whole mesh when no target moves anything.
 Bounds faceBounds(const Avatar& avatar);
+// A humanoid's head (its head joints' vertices) down to its shoulders (a
+// fifth of a head below the neck joint, 0.7 of the head's height each side);
+// faceBounds for any other avatar.
+Bounds headAndShoulders(const Avatar& avatar);
 
 // Reads a .glb (or .gltf with embedded buffers).
 Avatar loadAvatar(const std::string& path);

@@ -143,9 +143,12 @@ Pose framingPose(const avatar::Avatar& avatar, int width, int height, const Came
                  float fill) {
   const Camera c = resolved(camera, width, height);
   // A head-sized mesh is framed whole; a taller one (a full-body avatar) by
-  // the part its targets move, its face.
+  // its head and shoulders when its bones say where they are, else by the
+  // part its targets move, its face.
   avatar::Bounds b = avatar::meshBounds(avatar);
-  if (b.size().y > kHeadSizeMetres) b = avatar::faceBounds(avatar);
+  if (b.size().y > kHeadSizeMetres) {
+    b = avatar.head.present ? avatar::headAndShoulders(avatar) : avatar::faceBounds(avatar);
+  }
   const glm::vec3 size = b.size() * kMmPerMetre;
   const float extent = std::max({size.y, size.x * float(height) / float(width), 1.f});
   Pose p;

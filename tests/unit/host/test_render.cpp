@@ -310,8 +310,8 @@ TEST(Render, MirrorOptionClosesTheAvatarsOtherEye) {
   };
   // The person's left eye: the avatar's left, on the image's right; mirrored,
   // the avatar's right eye, on the image's left.
-  EXPECT_GT(meanX(changed(open, wink, 320, 240)), 160 + 20);
-  EXPECT_LT(meanX(changed(open, mirrored, 320, 240)), 160 - 20);
+  EXPECT_GT(meanX(changed(open, wink, 320, 240)), 160 + 10);
+  EXPECT_LT(meanX(changed(open, mirrored, 320, 240)), 160 - 10);
   std::filesystem::remove_all(dir);
 }
 
@@ -556,7 +556,7 @@ TEST(Render, WindowUnderXvfbDrawsWhatOffscreenDraws) {
   for (const auto& im : images) {
     std::size_t lit = 0;
     for (std::size_t i = 0; i < im.size(); i += 3) lit += im[i] + im[i + 1] + im[i + 2] > 200;
-    EXPECT_GT(lit, std::size_t(w * h / 4));
+    EXPECT_GT(lit, std::size_t(w * h / 8));
   }
 }
 

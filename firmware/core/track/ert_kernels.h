@@ -163,6 +163,14 @@ template <int kCount>
 inline void accumulateLeaf(int32_t* sum, const int16_t* leaf) {
   for (int i = 0; i < kCount; ++i) sum[i] += int32_t(leaf[i]);
 }
+// Two leaves of the same shift at once: sum += a + b, the pair added in
+// 32 bits first (exact: |a + b| < 2^16), so each sum is loaded and stored
+// once for two leaves. The same integers as two accumulateLeaf calls
+// (integer addition is associative, wrapping included).
+template <int kCount>
+inline void accumulateLeafPair(int32_t* sum, const int16_t* a, const int16_t* b) {
+  for (int i = 0; i < kCount; ++i) sum[i] += int32_t(a[i]) + int32_t(b[i]);
+}
 inline void addLeafSum(int32_t* shapeRaw, int32_t* sum, int count, int shift) {
   const int up = kUnitFractionBits - shift;
   for (int i = 0; i < count; ++i) {

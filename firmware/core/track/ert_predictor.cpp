@@ -90,6 +90,14 @@ uint32_t ErtPredictor::sumLeaves(int trees, int values) {
     int32_t* sum = &leafSums_[size_t(shifts_[j]) * values];
     if constexpr (kValues > 0) {
       if (j + kPrefetchTrees < trees) prefetch<kValues>(leaves_[j + kPrefetchTrees]);
+      // Two neighbouring trees with the same shift go in together.
+      if (j + 1 < trees && shifts_[j + 1] == shifts_[j]) {
+        if (j + 1 + kPrefetchTrees < trees) prefetch<kValues>(leaves_[j + 1 + kPrefetchTrees]);
+        accumulateLeafPair<kValues>(sum, leaves_[j], leaves_[j + 1]);
+        usedShifts |= uint32_t{1} << shifts_[j];
+        ++j;
+        continue;
+      }
       accumulateLeaf<kValues>(sum, leaves_[j]);
     } else {
       if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);

@@ -598,9 +598,7 @@ void humanBones(const tinygltf::Value& humanoid, bool vrm1, int& neck, int& head
 // joints, and the two joints' rest positions. Only when the skins' bind pose
 // is the rest pose (each joint's world x inverse bind = identity, as VRM
 // exporters write them): the head pose then moves just those joints.
-void readHeadJoints(Loader& l, const tinygltf::Value& humanoid, bool vrm1) {
-  int neck = -1, head = -1;
-  humanBones(humanoid, vrm1, neck, head);
+void readHeadJoints(Loader& l, int neck, int head) {
   const std::size_t nodes = l.m.nodes.size();
   if (head < 0 || std::size_t(head) >= nodes) return;
   if (neck >= 0 && (std::size_t(neck) >= nodes || neck == head)) neck = -1;
@@ -661,19 +659,32 @@ void readHeadJoints(Loader& l, const tinygltf::Value& humanoid, bool vrm1) {
 // become that expression, one target each: what three.js's RobotExpressive
 // and many hand-made characters have.
 void presetNamedTargets(Loader& l) {
-  static const char* const kPresets[] = {"happy", "angry",     "sad",        "relaxed", "surprised",
-                                         "aa",    "ih",        "ou",         "ee",      "oh",
-                                         "blink", "blinkLeft", "blinkRight", "joy",     "sorrow",
-                                         "fun",   "blink_l",   "blink_r"};
+  // The names in lower case, with VRM 1.0's name of each.
+  static const std::pair<const char*, const char*> kPresets[] = {{"happy", "happy"},
+                                                                 {"angry", "angry"},
+                                                                 {"sad", "sad"},
+                                                                 {"relaxed", "relaxed"},
+                                                                 {"surprised", "surprised"},
+                                                                 {"aa", "aa"},
+                                                                 {"ih", "ih"},
+                                                                 {"ou", "ou"},
+                                                                 {"ee", "ee"},
+                                                                 {"oh", "oh"},
+                                                                 {"blink", "blink"},
+                                                                 {"blinkleft", "blinkLeft"},
+                                                                 {"blinkright", "blinkRight"},
+                                                                 {"joy", "happy"},
+                                                                 {"sorrow", "sad"},
+                                                                 {"fun", "relaxed"},
+                                                                 {"blink_l", "blinkLeft"},
+                                                                 {"blink_r", "blinkRight"}};
   for (std::size_t t = 0; t < l.out.targetNames.size(); ++t) {
     std::string n = l.out.targetNames[t];
     for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
-    for (const char* preset : kPresets) {
-      std::string p = preset;
-      for (char& c : p) c = char(std::tolower(static_cast<unsigned char>(c)));
-      if (n != p) continue;
+    for (const auto& [lower, name] : kPresets) {
+      if (n != lower) continue;
       Expression e;
-      e.name = vrm10Name(p, preset);
+      e.name = name;
       e.binds.push_back({t, 1.f});
       l.out.expressions.push_back(std::move(e));
     }
@@ -682,38 +693,31 @@ void presetNamedTargets(Loader& l) {
 
 // A plain glTF humanoid's head and neck: its nodes named so (any case), for a
 // skinned character that is not VRM (RobotExpressive's "Head" and "Neck").
-tinygltf::Value headNodesByName(const Loader& l) {
-  int neck = -1, head = -1;
+void headNodesByName(const Loader& l, int& neck, int& head) {
+  neck = head = -1;
   for (std::size_t i = 0; i < l.m.nodes.size(); ++i) {
     std::string n = l.m.nodes[i].name;
     for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (n == "head" && head < 0) head = int(i);
     if (n == "neck" && neck < 0) neck = int(i);
   }
-  tinygltf::Value::Object bones;
-  auto bone = [](int node) {
-    tinygltf::Value::Object o;
-    o["node"] = tinygltf::Value(node);
-    return tinygltf::Value(o);
-  };
-  if (head >= 0) bones["head"] = bone(head);
-  if (neck >= 0) bones["neck"] = bone(neck);
-  tinygltf::Value::Object humanoid;
-  humanoid["humanBones"] = tinygltf::Value(bones);
-  return tinygltf::Value(humanoid);
 }
 
 void readVrm(Loader& l) {
+  int neck = -1, head = -1;
   if (const auto it = l.m.extensions.find("VRMC_vrm"); it != l.m.extensions.end()) {
     readVrm1(l, it->second);
-    if (it->second.Has("humanoid")) readHeadJoints(l, it->second.Get("humanoid"), true);
+    humanBones(it->second.Get("humanoid"), true, neck, head);
+    readHeadJoints(l, neck, head);
   } else if (const auto it0 = l.m.extensions.find("VRM"); it0 != l.m.extensions.end()) {
     readVrm0(l, it0->second);
-    if (it0->second.Has("humanoid")) readHeadJoints(l, it0->second.Get("humanoid"), false);
+    humanBones(it0->second.Get("humanoid"), false, neck, head);
+    readHeadJoints(l, neck, head);
     turnAround(l.out);
   } else {
     presetNamedTargets(l);
-    if (!l.m.skins.empty()) readHeadJoints(l, headNodesByName(l), true);
+    headNodesByName(l, neck, head);
+    readHeadJoints(l, neck, head);
   }
 }
 

@@ -221,6 +221,17 @@ TEST(VrmAvatar, BadFieldsAreRefusedNamingTheFileAndTheField) {
       loadError(tinyVrm(
           R"({"VRM":{"blendShapeMaster":{"blendShapeGroups":[{"name":"Joy","presetName":"joy","binds":[{"mesh":0,"index":0,"weight":150}]}]}}})")),
       "bad.vrm: VRM blendShapeGroups[0].binds[0].weight must be in [0, 100]");
+  // A plain glTF target named after a preset (any case) is that expression.
+  for (const auto& [target, expression] :
+       {std::pair{"Blink_L", "blinkLeft"}, std::pair{"BLINKRIGHT", "blinkRight"},
+        std::pair{"Joy", "happy"}, std::pair{"Surprised", "surprised"}}) {
+    std::string plain = tinyVrm("{}");
+    plain.replace(plain.find("\"smile\""), 7, std::string("\"") + target + "\"");
+    const avatar::Avatar p = avatar::loadAvatarFromMemory(
+        reinterpret_cast<const uint8_t*>(plain.data()), plain.size(), "plain.gltf");
+    ASSERT_EQ(p.expressions.size(), 1u) << target;
+    EXPECT_EQ(p.expressions[0].name, expression);
+  }
   // An unknown 0.x preset is a custom expression under its own name.
   const std::string custom = tinyVrm(
       R"({"VRM":{"blendShapeMaster":{"blendShapeGroups":[{"name":"Wow","presetName":"wow","binds":[]}]}}})");

@@ -397,6 +397,13 @@ struct Loader {
 
 // --- VRM (docs/avatars.md) ---
 
+// `s` in lower case (ASCII): names in VRM files and glTF nodes compared
+// without regard to case.
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 // VRM 0.x's presets by VRM 1.0's names.
 std::string vrm10Name(const std::string& preset0x, const std::string& groupName) {
   static const std::pair<const char*, const char*> kMap[] = {{"a", "aa"},
@@ -416,8 +423,7 @@ std::string vrm10Name(const std::string& preset0x, const std::string& groupName)
                                                              {"lookleft", "lookLeft"},
                                                              {"lookright", "lookRight"},
                                                              {"neutral", "neutral"}};
-  std::string p = preset0x;
-  for (char& c : p) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const std::string p = lower(preset0x);
   for (const auto& [from, to] : kMap) {
     if (p == from) return to;
   }
@@ -679,10 +685,9 @@ void presetNamedTargets(Loader& l) {
                                                                  {"blink_l", "blinkLeft"},
                                                                  {"blink_r", "blinkRight"}};
   for (std::size_t t = 0; t < l.out.targetNames.size(); ++t) {
-    std::string n = l.out.targetNames[t];
-    for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
-    for (const auto& [lower, name] : kPresets) {
-      if (n != lower) continue;
+    const std::string n = lower(l.out.targetNames[t]);
+    for (const auto& [key, name] : kPresets) {
+      if (n != key) continue;
       Expression e;
       e.name = name;
       e.binds.push_back({t, 1.f});
@@ -696,8 +701,7 @@ void presetNamedTargets(Loader& l) {
 void headNodesByName(const Loader& l, int& neck, int& head) {
   neck = head = -1;
   for (std::size_t i = 0; i < l.m.nodes.size(); ++i) {
-    std::string n = l.m.nodes[i].name;
-    for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+    const std::string n = lower(l.m.nodes[i].name);
     if (n == "head" && head < 0) head = int(i);
     if (n == "neck" && neck < 0) neck = int(i);
   }

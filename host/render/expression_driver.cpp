@@ -62,10 +62,10 @@ void ExpressionDriver::apply(const rig::TargetWeights& rig, const rig::ArkitWeig
   const rig::VrmWeights preset = rig::vrmWeights(rig);
   const float closeLeft = preset[0], closeRight = preset[1];  // Blink_L, Blink_R
   const float both = std::min(closeLeft, closeRight);
-  auto brow = [&](rig::Target t) { return rig[rig::index(t)]; };
+  auto target = [&](rig::Target t) { return rig[rig::index(t)]; };
   const float surprised =
-      std::min(0.5f * (brow(rig::Target::BrowRaiseLeft) + brow(rig::Target::BrowRaiseRight)),
-               brow(rig::Target::JawOpen));
+      std::min(0.5f * (target(rig::Target::BrowRaiseLeft) + target(rig::Target::BrowRaiseRight)),
+               target(rig::Target::JawOpen));
   for (std::size_t i = 0; i < exprs_.size(); ++i) {
     const Expr& x = exprs_[i];
     float w = 0;

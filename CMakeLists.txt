@@ -30,6 +30,18 @@ endif()
 # Where the shared development data lives (optional: tests that need it skip).
 set(MIEN_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared training/dev data")
 
+# The build tree's data folder, BUILD/share/mien (drivers/config/data_dir.h):
+# links to the shipped data in config/ and to BUILD/models (the converted
+# landmark model), laid out as an install's PREFIX/share/mien is, so that the
+# programs find their data the same way in both and no source path is
+# compiled into them.
+set(MIEN_BUILD_DATA_DIR ${PROJECT_BINARY_DIR}/share/mien)
+file(MAKE_DIRECTORY ${MIEN_BUILD_DATA_DIR} ${PROJECT_BINARY_DIR}/models)
+foreach(entry candide3.wfm candide3_aus.txt candide3_landmarks.txt states rig avatars scripts samples)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config/${entry} ${MIEN_BUILD_DATA_DIR}/${entry} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${PROJECT_BINARY_DIR}/models ${MIEN_BUILD_DATA_DIR}/models SYMBOLIC)
+
 add_subdirectory(firmware/core)
 # Recordings read back (host/replay, on nlohmann-json): required for the host,
 # built in core-only builds too when the package is there.

@@ -22,6 +22,13 @@ add_library(mien::config ALIAS mien_config)
 target_include_directories(mien_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_config PUBLIC tomlplusplus::tomlplusplus)
 
+# mien::data_dir — where the shipped data is at run time (config/data_dir.h:
+# $MIEN_DATA_DIR, PREFIX/share/mien of an install, or the build tree's
+# share/mien); std only, no path compiled in.
+add_library(mien_data_dir STATIC config/data_dir.cpp)
+add_library(mien::data_dir ALIAS mien_data_dir)
+target_include_directories(mien_data_dir PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # mien::synth_script — the emulated camera's script format (std + toml++).
 add_library(mien_synth_script STATIC camera/synth_script.cpp)
 add_library(mien::synth_script ALIAS mien_synth_script)
@@ -54,11 +61,9 @@ target_include_directories(mien_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
 find_package(JPEG REQUIRED)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
-target_link_libraries(mien_camera PRIVATE JPEG::JPEG PkgConfig::LIBCAMERA)
-# synth: runs the build's mien-synth-clip unless MIEN_SYNTH_CLIP or an
-# installed one next to the program says otherwise.
-target_compile_definitions(mien_camera PRIVATE
-  MIEN_SYNTH_CLIP_PATH="${PROJECT_BINARY_DIR}/tools/mien-synth-clip")
+# synth: runs mien-synth-clip from $MIEN_SYNTH_CLIP, next to the program, the
+# build tree's tools/ or the PATH (camera/synth_pipe_source.cpp).
+target_link_libraries(mien_camera PRIVATE JPEG::JPEG PkgConfig::LIBCAMERA mien::data_dir)
 
 # mien::synth — the emulated camera itself: the human avatar drawn with the
 # renderer (DESIGN: the renderer is its own library, so this pulls in no
@@ -68,10 +73,8 @@ add_library(mien_synth STATIC camera/synth_source.cpp)
 add_library(mien::synth ALIAS mien_synth)
 target_include_directories(mien_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_synth PUBLIC mien::camera mien::synth_script mien::core
-  PRIVATE mien::render tomlplusplus::tomlplusplus ${OpenCV_LIBS})
+  PRIVATE mien::render mien::data_dir tomlplusplus::tomlplusplus ${OpenCV_LIBS})
 target_include_directories(mien_synth PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(mien_synth PRIVATE
-  MIEN_DEFAULT_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/config/scripts")
 
 # mien::gpio — status LEDs on libgpiod 1.6 lines (the rest is mien::leds).
 add_library(mien_gpio STATIC gpio/gpiod_indicator.cpp)

@@ -3,7 +3,7 @@
 add_library(mien_host_lib STATIC host_config.cpp host_run.cpp receive/stream_report.cpp)
 add_library(mien::host_lib ALIAS mien_host_lib)
 target_include_directories(mien_host_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config)
+target_link_libraries(mien_host_lib PUBLIC mien::core mien::link mien::config mien::data_dir)
 
 # mien::rig — AUs to the 16 blendshape weights and the 52 ARKit names (std only).
 add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp
@@ -11,7 +11,6 @@ add_library(mien_rig STATIC rig/rig.cpp rig/arkit_map.cpp rig/target_binding.cpp
 add_library(mien::rig ALIAS mien_rig)
 target_include_directories(mien_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mien_rig PUBLIC mien::core)
-target_compile_definitions(mien_rig PUBLIC MIEN_DEFAULT_RIG_DIR="${PROJECT_SOURCE_DIR}/config/rig")
 
 # mien::avatar (host/avatar/CMakeLists.txt): glTF 2.0 and VRM avatars.
 find_package(glm REQUIRED)
@@ -28,7 +27,7 @@ add_library(mien_render STATIC render/renderer.cpp render/osmesa_context.cpp
   render/expression_driver.cpp)
 add_library(mien::render ALIAS mien_render)
 target_include_directories(mien_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_render PUBLIC mien::avatar mien::rig PRIVATE PkgConfig::OSMESA glfw ${OpenCV_LIBS})
+target_link_libraries(mien_render PUBLIC mien::avatar mien::rig mien::data_dir PRIVATE PkgConfig::OSMESA glfw ${OpenCV_LIBS})
 target_include_directories(mien_render PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # mien::forward — VMC (OSC via liblo), OpenSeeFace packets and CSV out of
@@ -42,7 +41,6 @@ target_include_directories(mien_forward PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(mien_forward PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mien_forward PUBLIC mien::rig mien::link mien::core
   PRIVATE PkgConfig::LIBLO ${OpenCV_LIBS})
-target_compile_definitions(mien_forward PUBLIC MIEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(mien-host host_main.cpp)
 target_link_libraries(mien-host PRIVATE mien::host_lib)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/config_error.h"
+#include "config/data_dir.h"
 #include "forward/forward_spec.h"
 
 namespace mien::host {
@@ -26,7 +27,7 @@ struct HostConfig {
   std::string record;  // one JSON line per received frame; "": none
   // [render]
   std::string renderMode;  // window, offscreen:DIR, video:PATH; "": no avatar
-  std::string avatar = MIEN_DEFAULT_AVATAR_DIR "/human.glb";
+  std::string avatar = config::dataDir() + "/avatars/human.glb";  // config/data_dir.h
   std::string sideBySide;  // the camera's video, left of the avatar
   bool mirror = false;     // the avatar acts as a mirror (else it copies the person)
   int width = 640, height = 480;

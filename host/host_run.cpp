@@ -5,6 +5,7 @@
 #include <exception>
 #include <thread>
 
+#include "config/data_dir.h"
 #include "forward/csv_writer.h"
 #include "forward/vmc_forwarder.h"
 #include "rig/rig.h"
@@ -36,7 +37,7 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
   // Forwarders: the rig and, for OpenSeeFace, the face model are loaded
   // once here; loading throws with the file's name.
   try {
-    h->arkit_ = rig::ArkitMap::load(MIEN_DEFAULT_RIG_DIR "/arkit.txt");
+    h->arkit_ = rig::ArkitMap::load(config::dataDir() + "/rig/arkit.txt");
     for (const auto& fs : config.forward) {
       std::unique_ptr<forward::Forwarder> f;
       switch (fs.kind) {
@@ -44,7 +45,7 @@ std::unique_ptr<Host> Host::open(const HostConfig& config, std::string& error) {
           f = forward::VmcForwarder::open(fs.host, fs.port, fs.vmc, error);
           break;
         case forward::ForwardKind::Osf:
-          if (!h->osfModel_) h->osfModel_ = forward::OsfFaceModel::load(MIEN_CONFIG_DIR);
+          if (!h->osfModel_) h->osfModel_ = forward::OsfFaceModel::load(config::dataDir());
           f = forward::OsfForwarder::open(fs.host, fs.port, *h->osfModel_, fs.camera, error);
           break;
         case forward::ForwardKind::Csv:

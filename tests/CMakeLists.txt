@@ -48,7 +48,8 @@ add_test(NAME bench.core_bench_synthetic COMMAND mien-core-bench --synthetic 8 -
 set_tests_properties(bench.core_bench_synthetic PROPERTIES LABELS "core;bench")
 
 if(NOT MIEN_CORE_ONLY)
-  mien_add_unit_tests(drivers LIBS mien::synth mien::camera mien::gpio mien::link mien::core ${OpenCV_LIBS} LABELS "drivers;unit")
+  mien_add_unit_tests(drivers LIBS mien::synth mien::camera mien::gpio mien::link mien::data_dir mien::core ${OpenCV_LIBS}
+    LABELS "drivers;unit")
   mien_add_unit_tests(host LIBS mien::host_lib mien::core LABELS "host;unit")
   mien_add_unit_tests(app LIBS mien::device_lib mien::reference mien::core ${OpenCV_LIBS} LABELS "app;unit")
   add_subdirectory(e2e)

@@ -31,6 +31,9 @@ add_executable(mien-make-avatars avatars/make_avatars.cpp avatars/human_avatar.c
 target_link_libraries(mien-make-avatars PRIVATE mien::device_lib mien::reference mien::avatar mien::render
   mien::rig ${OpenCV_LIBS})
 target_include_directories(mien-make-avatars PRIVATE ${OpenCV_INCLUDE_DIRS})
+# It writes the committed avatars: its defaults are the source tree's config/.
+target_compile_definitions(mien-make-avatars PRIVATE MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MIEN_DEFAULT_AVATAR_DIR="${PROJECT_SOURCE_DIR}/config/avatars")
 add_executable(mien-render-avatar avatars/render_avatar.cpp)
 target_link_libraries(mien-render-avatar PRIVATE mien::render mien::core)
 

@@ -18,6 +18,7 @@
 
 #include "camera/frame_source.h"
 #include "camera/synth_stream.h"
+#include "config/data_dir.h"
 
 extern char** environ;
 
@@ -30,19 +31,16 @@ bool executable(const std::string& p) {
 }
 
 // Where mien-synth-clip is: $MIEN_SYNTH_CLIP, next to this program (an
-// installed layout), the build tree's tools/, then the PATH.
+// installed layout), the tools/ of the build tree above this program
+// (config/data_dir.h), then the PATH.
 std::string findSynthClip() {
   if (const char* env = std::getenv("MIEN_SYNTH_CLIP"); env && *env) return env;
-  std::vector<char> self(4096, '\0');
-  const ssize_t n = readlink("/proc/self/exe", self.data(), self.size() - 1);
-  if (n > 0) {
-    std::string dir(self.data(), size_t(n));
-    dir = dir.substr(0, dir.rfind('/') + 1);
-    if (executable(dir + "mien-synth-clip")) return dir + "mien-synth-clip";
+  if (const std::string dir = config::programDir(); !dir.empty()) {
+    if (executable(dir + "/mien-synth-clip")) return dir + "/mien-synth-clip";
   }
-#ifdef MIEN_SYNTH_CLIP_PATH
-  if (executable(MIEN_SYNTH_CLIP_PATH)) return MIEN_SYNTH_CLIP_PATH;
-#endif
+  if (const std::string build = config::buildTreeDir(); !build.empty()) {
+    if (executable(build + "/tools/mien-synth-clip")) return build + "/tools/mien-synth-clip";
+  }
   if (const char* path = std::getenv("PATH")) {
     std::string p = path;
     for (size_t start = 0; start <= p.size();) {
@@ -85,8 +83,8 @@ class SynthPipeSource final : public FrameSource, public GroundTruthSource {
     const std::string tool = findSynthClip();
     if (tool.empty()) {
       error = "synth:" + script +
-              ": the emulated camera needs mien-synth-clip (build the tools, or set "
-              "MIEN_SYNTH_CLIP to its path)";
+              ": the emulated camera needs mien-synth-clip (install the mien-host package, "
+              "build the tools, or set MIEN_SYNTH_CLIP to its path)";
       return nullptr;
     }
     int outPipe[2], errPipe[2];

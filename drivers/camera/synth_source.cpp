@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "config/data_dir.h"
 #include "render/gl_context.h"
 #include "render/puppet.h"
 #include "render/renderer.h"
@@ -37,7 +38,7 @@ inline uint8_t luma(const uint8_t* p) {
 std::string bundledNames() {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(MIEN_DEFAULT_SCRIPT_DIR, ec)) {
+  for (const auto& e : std::filesystem::directory_iterator(defaultScriptDir(), ec)) {
     if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
   }
   std::sort(names.begin(), names.end());
@@ -56,7 +57,7 @@ struct SynthSource::Gpu {
 };
 
 std::string defaultScriptDir() {
-  return MIEN_DEFAULT_SCRIPT_DIR;
+  return config::dataDir() + "/scripts";
 }
 
 SynthSource::SynthSource(Script script) : script_(std::move(script)) {}
@@ -91,7 +92,7 @@ std::unique_ptr<SynthSource> SynthSource::open(Script script, std::string& error
   s->gpu_ = std::make_unique<Gpu>();
   Gpu& g = *s->gpu_;
   const std::string avatar =
-      avatarPath.empty() ? std::string(MIEN_DEFAULT_AVATAR_DIR "/human.glb") : avatarPath;
+      avatarPath.empty() ? (config::dataDir() + "/avatars/human.glb") : avatarPath;
   try {
     g.puppet = std::make_unique<render::Puppet>(render::Puppet::load(avatar));
     g.context = render::createOffscreenContext(w, h, error);

@@ -6,10 +6,8 @@ set(MIEN_LANDMARK_MODEL_FILE "${PROJECT_BINARY_DIR}/models/landmarks68.mien"
 add_library(mien_device_config STATIC device_config.cpp)
 add_library(mien::device_config ALIAS mien_device_config)
 target_include_directories(mien_device_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mien_device_config PUBLIC mien::core mien::config mien::link mien::leds)
-target_compile_definitions(mien_device_config PUBLIC
-  MIEN_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
-  MIEN_DEFAULT_LANDMARK_MODEL="${MIEN_LANDMARK_MODEL_FILE}")
+# Its data (Candide-3, the models) is found at run time (config/data_dir.h).
+target_link_libraries(mien_device_config PUBLIC mien::core mien::config mien::data_dir mien::link mien::leds)
 if(MIEN_CORE_ONLY)
   return()
 endif()
@@ -48,7 +46,7 @@ if(MIEN_DEVICE_REFERENCE)
 else()
   target_compile_definitions(mien_device_lib PRIVATE MIEN_HAVE_REFERENCE=0)
 endif()
-# The fixed-point tracker's model (MIEN_DEFAULT_LANDMARK_MODEL, above), converted
+# The fixed-point tracker's model (BUILD/models/landmarks68.mien), converted
 # from dlib's file at build time by tools/ (target mien_landmark_model);
 # building the app builds it.
 add_dependencies(mien_device_lib mien_landmark_model)

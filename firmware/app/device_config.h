@@ -12,6 +12,7 @@
 
 #include "camera/frame_source.h"
 #include "config/config_error.h"
+#include "config/data_dir.h"
 #include "device_pipeline.h"
 #include "gpio/status_leds.h"
 
@@ -30,7 +31,7 @@ struct DeviceConfig {
   // [record]
   std::string record;
   // [models]
-  std::string configDir = MIEN_DEFAULT_CONFIG_DIR;
+  std::string configDir = config::dataDir();  // config/data_dir.h
   std::string landmarkModel = ModelPaths{}.landmarkModel;
   std::string fixedLandmarkModel = ModelPaths{}.fixedLandmarkModel;
   std::string cascade = ModelPaths{}.cascade;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "camera/frame_source.h"
+#include "config/data_dir.h"
 #include "face_detector.h"
 #include "fit/candide_model.h"
 #include "fit/face_fitter.h"
@@ -39,8 +40,9 @@ struct ModelPaths {
   // dlib's float model (LandmarkBackend::Dlib).
   std::string landmarkModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
   // The core's converted model (LandmarkBackend::Fixed), built by the
-  // mien_landmark_model target into the build tree.
-  std::string fixedLandmarkModel = MIEN_DEFAULT_LANDMARK_MODEL;
+  // mien_landmark_model target into BUILD/models, installed in
+  // PREFIX/share/mien/models (config/data_dir.h).
+  std::string fixedLandmarkModel = config::dataDir() + "/models/landmarks68.mien";
   std::string cascade = "/usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml";
   std::string candide;      // config/candide3.wfm
   std::string auMap;        // config/candide3_aus.txt

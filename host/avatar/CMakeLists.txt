@@ -5,5 +5,3 @@ add_library(mien_avatar STATIC avatar.cpp)
 add_library(mien::avatar ALIAS mien_avatar)
 target_include_directories(mien_avatar PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(mien_avatar PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF)
-target_compile_definitions(mien_avatar PUBLIC
-  MIEN_DEFAULT_AVATAR_DIR="${PROJECT_SOURCE_DIR}/config/avatars")

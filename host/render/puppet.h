@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "avatar/avatar.h"
+#include "config/data_dir.h"
 #include "render/expression_driver.h"
 #include "rig/arkit_map.h"
 #include "rig/rig.h"
@@ -24,9 +25,9 @@ class Puppet {
   // rig or its expressions can drive: such a file would render a frozen face.
   Puppet(avatar::Avatar avatar, rig::ArkitMap arkit);
 
-  // Loads the avatar and the ARKit mapping (config/rig/arkit.txt by default).
+  // Loads the avatar and the ARKit mapping (DATA/rig/arkit.txt by default, config/data_dir.h).
   static Puppet load(const std::string& avatarPath,
-                     const std::string& arkitPath = MIEN_DEFAULT_RIG_DIR "/arkit.txt");
+                     const std::string& arkitPath = config::dataDir() + "/rig/arkit.txt");
 
   // No allocation; the span stays valid until the next call.
   std::span<const float> weights(const rig::AuValues& au);

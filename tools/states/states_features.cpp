@@ -519,7 +519,7 @@ int main(int argc, char** argv) {
       }
       return video(a[1], a[2], option("--model", ""),
                    prior == "observed" ? StatePrior::Observed : StatePrior::Filtered,
-                   option("--config-dir", MIEN_DEFAULT_CONFIG_DIR));
+                   option("--config-dir", config::dataDir()));
     }
     if (a[0] == "score" && a.size() == 4) return score(a[1], a[2], a[3]);
     return usage();

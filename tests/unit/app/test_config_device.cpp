@@ -28,7 +28,7 @@ TEST(DeviceConfig, ShippedFileLoads) {
   EXPECT_EQ(c.capture.height, 480);
   EXPECT_EQ(c.capture.fps, 30);
   EXPECT_EQ(c.send, "udp:127.0.0.1:9000");
-  EXPECT_EQ(c.configDir, MIEN_DEFAULT_CONFIG_DIR);
+  EXPECT_EQ(c.configDir, config::dataDir());
   EXPECT_EQ(c.ledMode, LedMode::Off);
   ASSERT_EQ(c.leds.size(), 4u);
   EXPECT_EQ(c.leds[0].signal, gpio::LedSignal::Tracking);

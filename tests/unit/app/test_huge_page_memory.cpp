@@ -77,7 +77,7 @@ TEST(HugePageMemory, SmallBlocksArePlain) {
 }
 
 TEST(HugePageMemory, ConvertedModelPredictsTheSameOnHugePages) {
-  const std::string path = MIEN_DEFAULT_LANDMARK_MODEL;
+  const std::string path = MIEN_BINARY_DIR "/models/landmarks68.mien";
   if (!std::filesystem::exists(path))
     GTEST_SKIP() << "no converted model at " << path << " (build mien_landmark_model)";
   track::ErtPredictor plain(track::loadLandmarkModel(path));
@@ -93,8 +93,7 @@ TEST(HugePageMemory, ConvertedModelPredictsTheSameOnHugePages) {
   const GreyView g{img.data, img.cols, img.rows, int(img.step[0])};
   // Boxes on and off the face: the leaves chosen differ, the sums must not.
   for (const PixelBox box :
-       {PixelBox{170, 70, 330, 230}, PixelBox{0, 0, 120, 120},
-        PixelBox{300, 300, 511, 511}}) {
+       {PixelBox{170, 70, 330, 230}, PixelBox{0, 0, 120, 120}, PixelBox{300, 300, 511, 511}}) {
     Landmarks68 a, b;
     huge.predict(g, box, a);
     plain.predict(g, box, b);

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "face_detector.h"
 #include "device_pipeline.h"
+#include "face_detector.h"
 #include "track/landmark_tracker.h"
 
 namespace mien {
@@ -27,7 +27,7 @@ namespace {
 using mien::PixelBox;
 
 const std::string kDlibModel = ModelPaths{}.landmarkModel;
-const std::string kFixedModel = MIEN_DEFAULT_LANDMARK_MODEL;
+const std::string kFixedModel = MIEN_BINARY_DIR "/models/landmarks68.mien";
 
 // dlib's model read with dlib's own serialisation, independently of the
 // converter, plus its float predictor without the final rounding to integer

@@ -30,9 +30,11 @@ const char* const kHostUsage =
     "  --idle-exit S       exit when no packet came for S seconds (after the first)\n"
     "  --timeout S         exit after S seconds in all\n"
     "  --quiet             no summary on stderr\n"
-    "  --render MODE       draw the avatar per frame: window, offscreen:DIR (PNG frames)\n"
-    "                      or video:PATH (MJPG .avi)\n"
-    "  --avatar PATH       a .glb avatar (default: config/avatars/human.glb)\n"
+    "  --render MODE       draw the avatar per frame: window, fullscreen (the window on the\n"
+    "                      primary monitor), offscreen:DIR (PNG frames) or video:PATH (MJPG .avi)\n"
+    "  --avatar PATH       a .glb or .vrm avatar (default: DATA/avatars/human.glb; DATA is\n"
+    "                      $MIEN_DATA_DIR, PREFIX/share/mien installed, or the build's "
+    "share/mien)\n"
     "  --side-by-side VID  put the camera's video VID left of the avatar (offscreen/video)\n"
     "  --mirror            the avatar acts as a mirror (your left eye closes its right one);\n"
     "                      by default it copies you side for side\n"
@@ -51,10 +53,11 @@ forward::ForwardSpec forwardTarget(const std::string& text, const std::string& w
 }
 
 void checkRenderMode(const std::string& mode, const std::string& where) {
-  if (mode.empty() || mode == "window") return;
+  if (mode.empty() || mode == "window" || mode == "fullscreen") return;
   if (mode.rfind("offscreen:", 0) == 0 && mode.size() > 10) return;
   if (mode.rfind("video:", 0) == 0 && mode.size() > 6) return;
-  throw ConfigError(where + ": must be window, offscreen:DIR or video:PATH, not '" + mode + "'");
+  throw ConfigError(where + ": must be window, fullscreen, offscreen:DIR or video:PATH, not '" +
+                    mode + "'");
 }
 
 void apply(const toml::table& root, const std::string& origin, HostConfig& c) {
@@ -225,7 +228,7 @@ HostConfig parseHostArgs(int argc, const char* const* argv) {
   if (!c.listen.empty() && !c.replay.empty()) args.fail("--listen and --replay exclude each other");
   if (!c.sideBySide.empty()) {
     if (c.renderMode.empty()) args.fail("--side-by-side needs --render");
-    if (c.renderMode == "window") {
+    if (c.renderMode == "window" || c.renderMode == "fullscreen") {
       args.fail("--side-by-side needs --render offscreen:DIR or video:PATH");
     }
   }

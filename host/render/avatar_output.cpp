@@ -16,7 +16,9 @@ std::unique_ptr<AvatarOutput> openAvatarOutput(const std::string& mode, const st
                                                const std::string& sideBySide, int w, int h,
                                                double videoFps, std::string& error) {
   auto out = std::make_unique<AvatarOutput>();
-  const bool window = mode == "window";
+  // fullscreen: the window on the primary monitor (a kiosk's screen).
+  const bool fullscreen = mode == "fullscreen";
+  const bool window = mode == "window" || fullscreen;
   if (!sideBySide.empty() && window) {
     error = "--side-by-side needs --render offscreen:DIR or video:PATH";
     return nullptr;
@@ -32,7 +34,7 @@ std::unique_ptr<AvatarOutput> openAvatarOutput(const std::string& mode, const st
     return nullptr;
   }
   if (window) {
-    out->context = createWindowContext(w, h, "mien", false, error);
+    out->context = createWindowContext(w, h, "mien", fullscreen, error);
   } else if (mode.rfind("offscreen:", 0) == 0 && mode.size() > 10) {
     out->writer = openPngFolder(mode.substr(10), error);
     if (out->writer) out->context = createOffscreenContext(w, h, error);
@@ -40,7 +42,7 @@ std::unique_ptr<AvatarOutput> openAvatarOutput(const std::string& mode, const st
     out->writer = openVideoFile(mode.substr(6), videoFps, error);
     if (out->writer) out->context = createOffscreenContext(w, h, error);
   } else {
-    error = "--render needs window, offscreen:DIR or video:PATH, not '" + mode + "'";
+    error = "--render needs window, fullscreen, offscreen:DIR or video:PATH, not '" + mode + "'";
     return nullptr;
   }
   if (!out->context) return nullptr;

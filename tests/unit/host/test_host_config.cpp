@@ -196,9 +196,17 @@ TEST(HostConfig, BadFlagsGiveOneLineAndTheHelpPointer) {
   EXPECT_EQ(parseError({"--listen", "udp:1", "--render", "window", "--side-by-side", "v.mp4"})
                 .rfind("--side-by-side needs --render offscreen:DIR or video:PATH", 0),
             0u);
+  EXPECT_EQ(parseError({"--listen", "udp:1", "--render", "fullscreen", "--side-by-side", "v.mp4"})
+                .rfind("--side-by-side needs --render offscreen:DIR or video:PATH", 0),
+            0u);
   EXPECT_EQ(parseError({"--listen"}), "--listen needs a value\n(run mien-host --help for usage)");
   EXPECT_EQ(parseError({"--config", "/no/such/host.toml"}),
             "cannot read config /no/such/host.toml");
+}
+
+// The kiosk's mode: the window on the primary monitor.
+TEST(HostConfig, FullscreenIsARenderMode) {
+  EXPECT_EQ(parse({"--listen", "udp:1", "--render", "fullscreen"}).renderMode, "fullscreen");
 }
 
 TEST(HostConfig, MirrorFromTheFileOrTheFlag) {

@@ -20,6 +20,12 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(MIEN_WERROR)
   add_compile_options(-Werror)
 endif()
+# Debian's hardening for the packages' programs (the package presets).
+option(MIEN_HARDENING "Build with fortified sources, stack protector, full RELRO" OFF)
+if(MIEN_HARDENING)
+  add_compile_options(-D_FORTIFY_SOURCE=2 -fstack-protector-strong)
+  add_link_options(-Wl,-z,relro,-z,now)
+endif()
 if(MIEN_FUZZ)
   # Instrument everything for coverage and sanitizers; the fuzz targets add
   # libFuzzer's main at link time.
@@ -87,6 +93,7 @@ if(NOT MIEN_CORE_ONLY)
   add_subdirectory(firmware/app)
   add_subdirectory(host)
   add_subdirectory(tools)
+  add_subdirectory(packaging)
 endif()
 
 if(MIEN_BUILD_TESTS)

@@ -118,3 +118,14 @@ foreach(run IN ITEMS short long)
   math(EXPR limit "${seconds} * 2 + 120")
   set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT ${limit})
 endforeach()
+
+add_test(NAME e2e.install_prefix
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install_prefix.py
+    --build ${PROJECT_BINARY_DIR} --source ${PROJECT_SOURCE_DIR}
+    --work ${CMAKE_CURRENT_BINARY_DIR}/install_prefix)
+set_tests_properties(e2e.install_prefix PROPERTIES LABELS "e2e" TIMEOUT 300)
+
+add_test(NAME e2e.kiosk
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_kiosk.py
+    --kiosk ${PROJECT_SOURCE_DIR}/packaging/mien-kiosk --work ${CMAKE_CURRENT_BINARY_DIR}/kiosk)
+set_tests_properties(e2e.kiosk PROPERTIES LABELS "e2e" TIMEOUT 60)

@@ -16,6 +16,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev valgrind xvfb
   # the face-state tools' convention tests (tests/tools)
   python3-numpy python3-scipy python3-pil
+  # the Debian packages' check (tests/package): dpkg-shlibdeps, lintian, adduser
+  dpkg-dev lintian adduser
 )
 # Cross-building the core for aarch64 and running it under qemu only makes
 # sense on a machine that is not already aarch64.

@@ -3,9 +3,13 @@
 #   1. host release build, every test (unit, fuzz-corpus replay, end-to-end),
 #      and the Python client installed with pip into a venv under build/;
 #   2. the core cross-compiled for aarch64, its tests run under qemu-user
-#      (MIEN_ARM_DEVICE=1 adds the whole mien-device for aarch64, see docs/board.md);
+#      (MIEN_ARM_DEVICE=1 adds the whole mien-device for aarch64, see docs/board.md,
+#      and the arm64 packages, docs/packaging.md);
 #   3. the core and its tests under AddressSanitizer + UBSan;
-#   4. a short libFuzzer session on every parser (clang).
+#   4. a short libFuzzer session on every parser (clang);
+#   5. the Debian packages: built with cpack, checked with dpkg-deb and
+#      lintian, installed with apt-get, run from the installed files alone,
+#      and purged (as root; skipped, with the reason, otherwise).
 # Tests that need absent hardware or data are reported as skipped (exit 77).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -43,6 +47,8 @@ if [ -n "${MIEN_ARM_DEVICE:-}" ] && [ "$(uname -m)" != "aarch64" ]; then
   # mien-device for aarch64, run under qemu, packets compared with x86.
   step "aarch64 mien-device against a Debian arm64 sysroot, under qemu-user"
   MIEN_X86_BUILD=build/release MIEN_JOBS="$jobs" bash tools/arm/build-device.sh
+  step "arm64 Debian packages from the cross build, run under qemu-user"
+  MIEN_JOBS="$jobs" bash tools/arm/build-packages.sh
 fi
 
 step "core under AddressSanitizer + UBSan"
@@ -54,5 +60,14 @@ step "libFuzzer, ${MIEN_FUZZ_SECONDS:-20} s per parser"
 cmake --preset fuzz -DMIEN_FUZZ_SECONDS="${MIEN_FUZZ_SECONDS:-20}" >/dev/null
 cmake --build --preset fuzz -j"$jobs"
 ctest --preset fuzz
+
+step "Debian packages: build, lintian, apt-get install, run, purge"
+rc=0
+bash tests/package/test_packages.sh || rc=$?
+if [ "$rc" -eq 77 ]; then
+  echo "mien test: SKIPPED the package check (reason above)"
+elif [ "$rc" -ne 0 ]; then
+  exit "$rc"
+fi
 echo
 echo "mien test: all stages passed"

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -236,6 +237,20 @@ struct Loader {
   std::vector<SkinData> skinOfPrimitive{};
   int depth = 0;
 
+  // A texture's sampler, where its values are glTF's (any other value, or no
+  // sampler, leaves the renderer's default).
+  void samplerOf(int sampler, Image& im) const {
+    if (sampler < 0 || std::size_t(sampler) >= m.samplers.size()) return;
+    const tinygltf::Sampler& s = m.samplers[std::size_t(sampler)];
+    const auto oneOf = [](int v, std::initializer_list<int> ok) {
+      return std::find(ok.begin(), ok.end(), v) != ok.end() ? v : 0;
+    };
+    im.minFilter = oneOf(s.minFilter, {9728, 9729, 9984, 9985, 9986, 9987});
+    im.magFilter = oneOf(s.magFilter, {9728, 9729});
+    im.wrapS = oneOf(s.wrapS, {33071, 33648, 10497});
+    im.wrapT = oneOf(s.wrapT, {33071, 33648, 10497});
+  }
+
   int textureFor(int materialIndex, glm::vec4& baseColor) {
     if (materialIndex < 0 || std::size_t(materialIndex) >= m.materials.size()) return -1;
     const auto& pbr = m.materials[std::size_t(materialIndex)].pbrMetallicRoughness;
@@ -255,6 +270,7 @@ struct Loader {
     Image im;
     im.width = gi.width;
     im.height = gi.height;
+    samplerOf(m.textures[std::size_t(t)].sampler, im);
     const std::size_t px = std::size_t(gi.width) * std::size_t(gi.height);
     const int comp = gi.component;
     if (gi.bits != 8 || comp < 1 || comp > 4 || gi.image.size() < px * std::size_t(comp)) {
@@ -965,9 +981,11 @@ void saveAvatar(const Avatar& avatar, const std::string& path) {
     w.m.textures.push_back(t);
   }
   if (!avatar.images.empty()) {
+    // Trilinear: the bundled avatars' photo textures are drawn smaller than
+    // they are (and the emulated camera's face was tuned on this filter).
     tinygltf::Sampler s;
     s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-    s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
     s.wrapS = s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
     w.m.samplers.push_back(s);
   }

@@ -21,6 +21,10 @@ namespace mien::avatar {
 struct Image {
   int width = 0, height = 0;
   std::vector<uint8_t> rgba;  // width * height * 4, top row first
+  // The glTF sampler of the first texture that uses the image, as OpenGL
+  // enums (glTF's own values); 0: not given, the renderer's default
+  // (minification trilinear, magnification linear, wrap repeat).
+  int minFilter = 0, magFilter = 0, wrapS = 0, wrapT = 0;
   // Only for writing: the encoded file (PNG or JPEG) and its MIME type.
   std::vector<uint8_t> encoded;
   std::string mimeType;

@@ -23,7 +23,11 @@ class OsMesaContext final : public GlContext {
   bool bind() { return OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, w_, h_); }
   int width() const override { return w_; }
   int height() const override { return h_; }
-  void makeCurrent() override { bind(); }
+  // OSMesaMakeCurrent re-validates the framebuffer each call: only when
+  // another context (or none) is current.
+  void makeCurrent() override {
+    if (OSMesaGetCurrentContext() != ctx_) bind();
+  }
   GlProc getProcAddress(const char* name) override {
     return reinterpret_cast<GlProc>(OSMesaGetProcAddress(name));
   }

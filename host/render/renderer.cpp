@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -18,7 +19,7 @@ namespace {
 // weight on the neck's joints below the head (x) and on the head's (y), and
 // uNeck, uHead those joints' turns in the avatar frame (identity, and aHead
 // 0, for every other avatar: the sums then give aPos and aNormal exactly).
-constexpr const char* kVertexShader = R"(#version 140
+constexpr const char* kVertexShader = R"(
 in vec3 aPos;
 in vec3 aNormal;
 in vec2 aUv;
@@ -47,23 +48,26 @@ void main() {
 }
 )";
 
-constexpr const char* kFragmentShader = R"(#version 140
+// The fragment shader is compiled once per shading model and texturing that
+// the avatar's materials use (SHADING, TEXTURED defined before it): llvmpipe
+// runs both sides of a branch on a uniform, so one program for all paid for
+// every model's arithmetic at every fragment (Godette, all toon: 81 -> 67 M
+// instructions a frame under callgrind).
+constexpr const char* kFragmentShader = R"(
 in vec3 vEye;
 in vec3 vNormal;
 in vec2 vUv;
 in vec4 vColor;
 uniform sampler2D uTexture;
-uniform int uHasTexture;
 uniform vec4 uBaseColor;
 uniform vec3 uTowardsLight;
 uniform vec3 uLightColour;
 uniform float uAmbient;
 uniform float uDiffuse;
 uniform float uSpecular;
-// 0: lit (Lambert + specular), 1: unlit (KHR_materials_unlit), 2: toon (an
-// MToon approximation: the lit colour on the side towards the light, the
+// SHADING 0: lit (Lambert + specular), 1: unlit (KHR_materials_unlit), 2: toon
+// (an MToon approximation: the lit colour on the side towards the light, the
 // shade colour away from it, with a band whose width is 1 - toony).
-uniform int uShading;
 uniform vec3 uShadeColor;
 uniform float uToony;
 uniform float uShadeShift;
@@ -74,23 +78,36 @@ void main() {
   // Winding differs between meshes: light the side that faces the viewer.
   if (dot(n, toEye) < 0.0) n = -n;
   vec4 albedo = uBaseColor * vColor;
-  if (uHasTexture != 0) albedo *= texture(uTexture, vUv);
-  if (uShading == 1) {
-    fragColor = vec4(albedo.rgb, 1.0);
-    return;
-  }
-  if (uShading == 2) {
-    float lo = -1.0 + uToony, hi = 1.0 - uToony;
-    float t = clamp((dot(n, uTowardsLight) + uShadeShift - lo) / max(hi - lo, 1e-4), 0.0, 1.0);
-    fragColor = vec4(mix(uShadeColor * albedo.rgb, albedo.rgb, t) * uLightColour, 1.0);
-    return;
-  }
+#if TEXTURED
+  albedo *= texture(uTexture, vUv);
+#endif
+#if SHADING == 1
+  fragColor = vec4(albedo.rgb, 1.0);
+#elif SHADING == 2
+  float lo = -1.0 + uToony, hi = 1.0 - uToony;
+  float t = clamp((dot(n, uTowardsLight) + uShadeShift - lo) / max(hi - lo, 1e-4), 0.0, 1.0);
+  fragColor = vec4(mix(uShadeColor * albedo.rgb, albedo.rgb, t) * uLightColour, 1.0);
+#else
   float d = max(dot(n, uTowardsLight), 0.0);
   vec3 h = normalize(uTowardsLight + toEye);
   float s = uSpecular * pow(max(dot(n, h), 0.0), 24.0);
   fragColor = vec4(albedo.rgb * uLightColour * (uAmbient + uDiffuse * d) + vec3(s), 1.0);
+#endif
 }
 )";
+
+// The variants: three shading models, each with or without a texture.
+constexpr std::size_t kPrograms = 6;
+// One linked variant (id 0: not needed by this avatar) and its uniforms.
+struct ShaderProgram {
+  GLuint id = 0;
+  GLint uModelView = -1, uProjection = -1, uNormalMatrix = -1, uTexture = -1, uBaseColor = -1,
+        uTowardsLight = -1, uLightColour = -1, uAmbient = -1, uDiffuse = -1, uSpecular = -1,
+        uNeck = -1, uHead = -1, uShadeColor = -1, uToony = -1, uShadeShift = -1;
+};
+std::size_t programIndex(avatar::Shading shading, bool textured) {
+  return std::size_t(shading) * 2 + (textured ? 1 : 0);
+}
 
 enum Attribute : GLuint { kPos = 0, kNormal = 1, kUv = 2, kColor = 3, kHead = 4 };
 
@@ -187,20 +204,20 @@ struct Renderer::Gpu {
     std::vector<Target> targets;
     std::vector<float> interleaved;  // pos, normal per vertex
   };
+  using Program = ShaderProgram;
   std::vector<Prim> prims;
+  std::vector<std::size_t> programOf;  // per prim, an index into programs
   std::vector<GLuint> textures;
-  GLuint program = 0;
-  GLint uModelView = -1, uProjection = -1, uNormalMatrix = -1, uTexture = -1, uHasTexture = -1,
-        uBaseColor = -1, uTowardsLight = -1, uLightColour = -1, uAmbient = -1, uDiffuse = -1,
-        uSpecular = -1, uNeck = -1, uHead = -1, uShading = -1, uShadeColor = -1, uToony = -1,
-        uShadeShift = -1;
+  std::array<Program, kPrograms> programs;
 };
 
 namespace {
 
-GLuint compile(const GlApi& gl, GLenum type, const char* src) {
+GLuint compile(const GlApi& gl, GLenum type, const char* src, const std::string& defines = "") {
   const GLuint s = gl.glCreateShader(type);
-  gl.glShaderSource(s, 1, &src, nullptr);
+  const std::string header = "#version 140\n" + defines;
+  const char* parts[] = {header.c_str(), src};
+  gl.glShaderSource(s, 2, parts, nullptr);
   gl.glCompileShader(s);
   GLint ok = 0;
   gl.glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -212,6 +229,45 @@ GLuint compile(const GlApi& gl, GLenum type, const char* src) {
     throw std::runtime_error("renderer: shader does not compile: " + l);
   }
   return s;
+}
+
+// Compiles and links one variant (fragment defines), with its uniforms.
+ShaderProgram linkProgram(const GlApi& gl, const std::string& defines) {
+  ShaderProgram p;
+  const GLuint vs = compile(gl, GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, kFragmentShader, defines);
+  p.id = gl.glCreateProgram();
+  gl.glAttachShader(p.id, vs);
+  gl.glAttachShader(p.id, fs);
+  gl.glBindAttribLocation(p.id, kPos, "aPos");
+  gl.glBindAttribLocation(p.id, kNormal, "aNormal");
+  gl.glBindAttribLocation(p.id, kUv, "aUv");
+  gl.glBindAttribLocation(p.id, kColor, "aColor");
+  gl.glBindAttribLocation(p.id, kHead, "aHead");
+  gl.glBindFragDataLocation(p.id, 0, "fragColor");
+  gl.glLinkProgram(p.id);
+  gl.glDeleteShader(vs);
+  gl.glDeleteShader(fs);
+  GLint linked = 0;
+  gl.glGetProgramiv(p.id, GL_LINK_STATUS, &linked);
+  if (!linked) throw std::runtime_error("renderer: shader program does not link");
+  const auto loc = [&](const char* n) { return gl.glGetUniformLocation(p.id, n); };
+  p.uModelView = loc("uModelView");
+  p.uProjection = loc("uProjection");
+  p.uNormalMatrix = loc("uNormalMatrix");
+  p.uTexture = loc("uTexture");
+  p.uBaseColor = loc("uBaseColor");
+  p.uTowardsLight = loc("uTowardsLight");
+  p.uLightColour = loc("uLightColour");
+  p.uAmbient = loc("uAmbient");
+  p.uDiffuse = loc("uDiffuse");
+  p.uSpecular = loc("uSpecular");
+  p.uNeck = loc("uNeck");
+  p.uHead = loc("uHead");
+  p.uShadeColor = loc("uShadeColor");
+  p.uToony = loc("uToony");
+  p.uShadeShift = loc("uShadeShift");
+  return p;
 }
 
 }  // namespace
@@ -232,41 +288,16 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
   readback_.resize(std::size_t(context_.width()) * std::size_t(context_.height()) * 4);
 
   Gpu& g = *gpu_;
-  const GLuint vs = compile(gl_, GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = compile(gl_, GL_FRAGMENT_SHADER, kFragmentShader);
-  g.program = gl_.glCreateProgram();
-  gl_.glAttachShader(g.program, vs);
-  gl_.glAttachShader(g.program, fs);
-  gl_.glBindAttribLocation(g.program, kPos, "aPos");
-  gl_.glBindAttribLocation(g.program, kNormal, "aNormal");
-  gl_.glBindAttribLocation(g.program, kUv, "aUv");
-  gl_.glBindAttribLocation(g.program, kColor, "aColor");
-  gl_.glBindAttribLocation(g.program, kHead, "aHead");
-  gl_.glBindFragDataLocation(g.program, 0, "fragColor");
-  gl_.glLinkProgram(g.program);
-  gl_.glDeleteShader(vs);
-  gl_.glDeleteShader(fs);
-  GLint linked = 0;
-  gl_.glGetProgramiv(g.program, GL_LINK_STATUS, &linked);
-  if (!linked) throw std::runtime_error("renderer: shader program does not link");
-  const auto loc = [&](const char* n) { return gl_.glGetUniformLocation(g.program, n); };
-  g.uModelView = loc("uModelView");
-  g.uProjection = loc("uProjection");
-  g.uNormalMatrix = loc("uNormalMatrix");
-  g.uTexture = loc("uTexture");
-  g.uHasTexture = loc("uHasTexture");
-  g.uBaseColor = loc("uBaseColor");
-  g.uTowardsLight = loc("uTowardsLight");
-  g.uLightColour = loc("uLightColour");
-  g.uAmbient = loc("uAmbient");
-  g.uDiffuse = loc("uDiffuse");
-  g.uSpecular = loc("uSpecular");
-  g.uNeck = loc("uNeck");
-  g.uShading = loc("uShading");
-  g.uShadeColor = loc("uShadeColor");
-  g.uToony = loc("uToony");
-  g.uShadeShift = loc("uShadeShift");
-  g.uHead = loc("uHead");
+  // The shader variants this avatar's materials need.
+  for (const auto& ap : avatar.primitives) {
+    const bool textured = ap.texture >= 0 && std::size_t(ap.texture) < avatar.images.size();
+    const std::size_t k = programIndex(ap.shading, textured);
+    g.programOf.push_back(k);
+    if (g.programs[k].id == 0) {
+      g.programs[k] = linkProgram(gl_, "#define SHADING " + std::to_string(int(ap.shading)) +
+                                           "\n#define TEXTURED " + (textured ? "1" : "0") + "\n");
+    }
+  }
   head_ = avatar.head;
 
   for (const auto& im : avatar.images) {
@@ -277,11 +308,17 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     // Rows top first: t = 0 is the image's top, which is glTF's v = 0.
     gl_.glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, im.width, im.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
                      im.rgba.data());
-    gl_.glGenerateMipmap(GL_TEXTURE_2D);
-    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    // The file's sampler (glTF's values are OpenGL's), else trilinear and
+    // repeat (glTF's default wrap). A VRM's palette textures ask for plain
+    // linear or nearest: one texel fetch instead of eight, and no blur of
+    // the palette's cells.
+    const GLint minFilter = im.minFilter ? im.minFilter : GL_LINEAR_MIPMAP_LINEAR;
+    if (minFilter != GL_LINEAR && minFilter != GL_NEAREST) gl_.glGenerateMipmap(GL_TEXTURE_2D);
+    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, minFilter);
+    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER,
+                        im.magFilter ? im.magFilter : GL_LINEAR);
+    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, im.wrapS ? im.wrapS : GL_REPEAT);
+    gl_.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, im.wrapT ? im.wrapT : GL_REPEAT);
     g.textures.push_back(t);
   }
 
@@ -375,7 +412,9 @@ Renderer::~Renderer() {
     gl_.glDeleteVertexArrays(1, &p.vao);
   }
   for (GLuint t : gpu_->textures) gl_.glDeleteTextures(1, &t);
-  gl_.glDeleteProgram(gpu_->program);
+  for (const auto& prog : gpu_->programs) {
+    if (prog.id) gl_.glDeleteProgram(prog.id);
+  }
 }
 
 void Renderer::morph(std::size_t index, std::span<const float> weights) {
@@ -457,22 +496,28 @@ void Renderer::draw(const DrawParams& params) {
   gl_.glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
   const Gpu& g = *gpu_;
-  gl_.glUseProgram(g.program);
-  gl_.glUniformMatrix4fv(g.uModelView, 1, GL_FALSE, glm::value_ptr(modelView));
-  gl_.glUniformMatrix4fv(g.uProjection, 1, GL_FALSE, glm::value_ptr(proj));
-  gl_.glUniformMatrix3fv(g.uNormalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
-  gl_.glUniformMatrix4fv(g.uNeck, 1, GL_FALSE, glm::value_ptr(neck));
-  gl_.glUniformMatrix4fv(g.uHead, 1, GL_FALSE, glm::value_ptr(head));
-  gl_.glUniform3fv(g.uTowardsLight, 1, glm::value_ptr(light));
-  gl_.glUniform3fv(g.uLightColour, 1, glm::value_ptr(params.lighting.colour));
-  gl_.glUniform1f(g.uAmbient, params.lighting.ambient);
-  gl_.glUniform1f(g.uDiffuse, params.lighting.diffuse);
-  gl_.glUniform1f(g.uSpecular, params.lighting.specular);
-  gl_.glUniform1i(g.uTexture, 0);
+  // The frame's uniforms, in every variant this avatar uses.
+  for (const Gpu::Program& prog : g.programs) {
+    if (!prog.id) continue;
+    gl_.glUseProgram(prog.id);
+    gl_.glUniformMatrix4fv(prog.uModelView, 1, GL_FALSE, glm::value_ptr(modelView));
+    gl_.glUniformMatrix4fv(prog.uProjection, 1, GL_FALSE, glm::value_ptr(proj));
+    gl_.glUniformMatrix3fv(prog.uNormalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+    gl_.glUniformMatrix4fv(prog.uNeck, 1, GL_FALSE, glm::value_ptr(neck));
+    gl_.glUniformMatrix4fv(prog.uHead, 1, GL_FALSE, glm::value_ptr(head));
+    gl_.glUniform3fv(prog.uTowardsLight, 1, glm::value_ptr(light));
+    gl_.glUniform3fv(prog.uLightColour, 1, glm::value_ptr(params.lighting.colour));
+    gl_.glUniform1f(prog.uAmbient, params.lighting.ambient);
+    gl_.glUniform1f(prog.uDiffuse, params.lighting.diffuse);
+    gl_.glUniform1f(prog.uSpecular, params.lighting.specular);
+    gl_.glUniform1i(prog.uTexture, 0);
+  }
   gl_.glActiveTexture(GL_TEXTURE0);
   for (std::size_t i = 0; i < g.prims.size(); ++i) {
     morph(i, params.weights);
     const Gpu::Prim& p = g.prims[i];
+    const Gpu::Program& prog = g.programs[g.programOf[i]];
+    gl_.glUseProgram(prog.id);
     gl_.glBindVertexArray(p.vao);
     gl_.glBindBuffer(GL_ARRAY_BUFFER, p.dynamicVbo);
     gl_.glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(p.interleaved.size() * sizeof(float)),
@@ -484,12 +529,10 @@ void Renderer::draw(const DrawParams& params) {
     } else {
       gl_.glDisable(GL_CULL_FACE);
     }
-    gl_.glUniform4fv(g.uBaseColor, 1, glm::value_ptr(p.baseColor));
-    gl_.glUniform1i(g.uShading, int(p.shading));
-    gl_.glUniform3fv(g.uShadeColor, 1, glm::value_ptr(p.shadeColor));
-    gl_.glUniform1f(g.uToony, p.toony);
-    gl_.glUniform1f(g.uShadeShift, p.shadeShift);
-    gl_.glUniform1i(g.uHasTexture, p.texture ? 1 : 0);
+    gl_.glUniform4fv(prog.uBaseColor, 1, glm::value_ptr(p.baseColor));
+    gl_.glUniform3fv(prog.uShadeColor, 1, glm::value_ptr(p.shadeColor));
+    gl_.glUniform1f(prog.uToony, p.toony);
+    gl_.glUniform1f(prog.uShadeShift, p.shadeShift);
     gl_.glBindTexture(GL_TEXTURE_2D, p.texture);
     gl_.glDrawElements(GL_TRIANGLES, p.indexCount, GL_UNSIGNED_INT, nullptr);
   }

@@ -156,6 +156,30 @@ TEST(VrmAvatar, CompressedMeshesAreRefusedNamingTheExtension) {
   }
 }
 
+// Each texture keeps its file's sampler: Godette's palettes ask for plain
+// linear or nearest filtering and repeat; the bundled human avatar (written
+// by avatar::saveGlb) for trilinear and clamping.
+TEST(VrmAvatar, TexturesKeepTheirFilesSamplers) {
+  const avatar::Avatar g = avatar::loadAvatar(MIEN_SOURCE_DIR "/config/avatars/godette.vrm");
+  ASSERT_FALSE(g.images.empty());
+  int nearest = 0, linear = 0;
+  for (const auto& im : g.images) {
+    EXPECT_EQ(im.wrapS, 10497);
+    EXPECT_EQ(im.wrapT, 10497);
+    nearest += im.minFilter == 9728 && im.magFilter == 9728;
+    linear += im.minFilter == 9729 && im.magFilter == 9729;
+  }
+  EXPECT_EQ(nearest + linear, int(g.images.size()));
+  EXPECT_GT(nearest, 0);
+  EXPECT_GT(linear, 0);
+  const avatar::Avatar h = avatar::loadAvatar(MIEN_SOURCE_DIR "/config/avatars/human.glb");
+  ASSERT_EQ(h.images.size(), 1u);
+  EXPECT_EQ(h.images[0].minFilter, 9987);
+  EXPECT_EQ(h.images[0].magFilter, 9729);
+  EXPECT_EQ(h.images[0].wrapS, 33071);
+  EXPECT_EQ(h.images[0].wrapT, 33071);
+}
+
 // A one-triangle glTF with one morph target and `extensions` as given.
 std::string tinyVrm(const std::string& extensions) {
   // Buffer: 3 positions (36 bytes), 3 target deltas (36 bytes), base64.

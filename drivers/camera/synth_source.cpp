@@ -157,6 +157,7 @@ FrameStatus SynthSource::next(Frame& out) {
   Gpu& g = *gpu_;
   render::DrawParams& p = g.params;
   p.weights = g.puppet->weights(e.au);
+  p.uvTransforms = g.puppet->uvTransforms();
   // The avatar's origin is Candide's (human.glb keeps its model frame), so
   // the script's pose is the pose the device's fit reports.
   p.pose.pivot = glm::vec3(0.f);

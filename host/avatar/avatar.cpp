@@ -251,6 +251,22 @@ struct Loader {
     im.wrapT = oneOf(s.wrapT, {33071, 33648, 10497});
   }
 
+  // The base colour texture's KHR_texture_transform (offset, scale).
+  glm::vec4 textureTransform(const tinygltf::Material& mat, int materialIndex) const {
+    glm::vec4 t{1.f, 1.f, 0.f, 0.f};
+    const auto& ext = mat.pbrMetallicRoughness.baseColorTexture.extensions;
+    const auto it = ext.find("KHR_texture_transform");
+    if (it == ext.end()) return t;
+    const std::string field =
+        "materials[" + std::to_string(materialIndex) + "] KHR_texture_transform";
+    readPair(it->second, "scale", field, t.x, t.y);
+    readPair(it->second, "offset", field, t.z, t.w);
+    return t;
+  }
+  // v[key] as two finite numbers into a, b (left as they are when absent).
+  void readPair(const tinygltf::Value& v, const char* key, const std::string& field, float& a,
+                float& b) const;
+
   int textureFor(int materialIndex, glm::vec4& baseColor) {
     if (materialIndex < 0 || std::size_t(materialIndex) >= m.materials.size()) return -1;
     const auto& pbr = m.materials[std::size_t(materialIndex)].pbrMetallicRoughness;
@@ -369,6 +385,7 @@ struct Loader {
       if (gp.material >= 0 && std::size_t(gp.material) < m.materials.size()) {
         const tinygltf::Material& mat = m.materials[std::size_t(gp.material)];
         p.material = gp.material;
+        p.uvTransform = textureTransform(mat, gp.material);
         p.doubleSided = mat.doubleSided;
         if (mat.extensions.count("KHR_materials_unlit")) p.shading = Shading::Unlit;
         if (const auto it = mat.extensions.find("VRMC_materials_mtoon");
@@ -451,6 +468,16 @@ double number(const tinygltf::Value& v, std::string_view source, const std::stri
   const double d = v.GetNumberAsDouble();
   if (!std::isfinite(d)) fail(source, field + " is not finite");
   return d;
+}
+
+void Loader::readPair(const tinygltf::Value& v, const char* key, const std::string& field, float& a,
+                      float& b) const {
+  if (!v.Has(key)) return;
+  const tinygltf::Value& p = v.Get(key);
+  const std::string f = field + "." + key;
+  if (!p.IsArray() || p.ArrayLen() != 2) fail(source, f + " is not two numbers");
+  a = float(number(p.Get(0), source, f + "[0]"));
+  b = float(number(p.Get(1), source, f + "[1]"));
 }
 
 int index(const tinygltf::Value& v, std::string_view source, const std::string& field) {
@@ -558,6 +585,20 @@ void readVrm1Expression(Loader& l, const std::string& name, const tinygltf::Valu
     const double w = number(bind.Get("weight"), l.source, bf + ".weight");  // 0..1
     if (w < 0 || w > 1) fail(l.source, bf + ".weight must be in [0, 1]");
     e.binds.push_back({bindSlot(l, l.m.nodes[std::size_t(node)].mesh, target, bf), float(w)});
+  }
+  const tinygltf::Value& tbinds = v.Get("textureTransformBinds");
+  for (std::size_t b = 0; tbinds.IsArray() && b < tbinds.ArrayLen(); ++b) {
+    const tinygltf::Value& bind = tbinds.Get(int(b));
+    const std::string bf = field + ".textureTransformBinds[" + std::to_string(b) + "]";
+    const int material = index(bind.Get("material"), l.source, bf + ".material");
+    if (std::size_t(material) >= l.m.materials.size()) {
+      fail(l.source, bf + ": material " + std::to_string(material) + " does not exist");
+    }
+    TextureBind t;
+    t.material = std::size_t(material);
+    l.readPair(bind, "scale", bf, t.transform.x, t.transform.y);
+    l.readPair(bind, "offset", bf, t.transform.z, t.transform.w);
+    e.textureBinds.push_back(t);
   }
   l.out.expressions.push_back(std::move(e));
 }

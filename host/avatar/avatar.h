@@ -50,6 +50,9 @@ struct Primitive {
   int texture = -1;          // index into Avatar::images
   bool doubleSided = false;  // the material's: otherwise back faces are not drawn
   int material = -1;         // the glTF material's index (-1: none)
+  // The base colour texture's KHR_texture_transform: uv' = uv * scale (xy)
+  // + offset (zw); rotation is not read.
+  glm::vec4 uvTransform{1.f, 1.f, 0.f, 0.f};
   Shading shading = Shading::Lit;
   glm::vec3 shadeColor{1.f};  // toon: the shade side's colour, times the base colour
   float shadeToony = 0.9f;
@@ -77,9 +80,16 @@ struct ExpressionBind {
   std::size_t target = 0;  // index into Avatar::targetNames
   float weight = 0;        // 0..1
 };
+// VRM 1.0 textureTransformBinds: the material's texture transform at full
+// weight (scale xy, offset zw, as Primitive::uvTransform).
+struct TextureBind {
+  std::size_t material = 0;  // glTF material index
+  glm::vec4 transform{1.f, 1.f, 0.f, 0.f};
+};
 struct Expression {
   std::string name;
   std::vector<ExpressionBind> binds;
+  std::vector<TextureBind> textureBinds;
   bool isBinary = false;  // on (1) above a weight of 0.5, else off
   // What this expression does to the blink, look and mouth expressions while
   // it is on: block them, blend them down by its weight, or nothing.

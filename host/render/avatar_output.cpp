@@ -66,6 +66,7 @@ std::unique_ptr<AvatarOutput> openAvatarOutput(const std::string& mode, const st
 bool drawFrame(AvatarOutput& o, const AuFrame& frame) {
   const rig::AuValues au = rig::auValues(frame);
   o.params.weights = o.puppet->weights(o.mirror ? rig::mirrored(au) : au);
+  o.params.uvTransforms = o.puppet->uvTransforms();
   // The avatar keeps its place on screen and turns the way the head turns
   // (mirrored: the nod kept, the turn and the tilt reversed).
   const float s = o.mirror ? -1.f : 1.f;

@@ -51,7 +51,7 @@ ExpressionDriver::ExpressionDriver(const std::vector<avatar::Expression>& expres
       left = left || n == "blinkLeft";
       right = right || n == "blinkRight";
     }
-    if (x.source != Source::None && !e.binds.empty()) ++driven_;
+    if (x.source != Source::None && (!e.binds.empty() || !e.textureBinds.empty())) ++driven_;
     exprs_.push_back(x);
   }
   splitBlink_ = blink && left && right;

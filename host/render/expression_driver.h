@@ -29,8 +29,8 @@ class ExpressionDriver {
   explicit ExpressionDriver(const std::vector<avatar::Expression>& expressions);
 
   bool empty() const { return exprs_.empty(); }
-  // Expressions that mien drives and that move a morph target (not neutral,
-  // look or an unknown custom one; not one that binds only textures).
+  // Expressions that mien drives and that move a morph target or a texture
+  // (not neutral, look or an unknown custom one, nor one that binds nothing).
   std::size_t driven() const { return driven_; }
   bool perfectSync() const { return perfectSync_; }
 

@@ -32,6 +32,10 @@ class Puppet {
   // No allocation; the span stays valid until the next call.
   std::span<const float> weights(const rig::AuValues& au);
   std::span<const float> weights(const rig::TargetWeights& rigWeights);
+  // Per glTF material, its texture transform after the last weights() call
+  // (DrawParams::uvTransforms): the base transform moved toward each VRM 1.0
+  // textureTransformBind by its expression's weight, as UniVRM sums them.
+  std::span<const glm::vec4> uvTransforms() const { return uv_; }
 
   const avatar::Avatar& avatar() const { return avatar_; }
   const rig::TargetBinding& binding() const { return binding_; }
@@ -43,6 +47,7 @@ class Puppet {
   rig::ArkitMap arkit_;
   rig::TargetBinding binding_;
   ExpressionDriver expressions_;
+  std::vector<glm::vec4> baseUv_, uv_;  // per glTF material
   std::vector<float> weights_;
 };
 

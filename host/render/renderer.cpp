@@ -30,6 +30,7 @@ uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
 uniform mat4 uNeck;
 uniform mat4 uHead;
+uniform vec4 uUv;  // the texture transform: scale xy, offset zw
 out vec3 vEye;
 out vec3 vNormal;
 out vec2 vUv;
@@ -42,7 +43,7 @@ void main() {
   vec4 eye = uModelView * vec4(posed.xyz, 1.0);
   vEye = eye.xyz;
   vNormal = uNormalMatrix * n;
-  vUv = aUv;
+  vUv = aUv * uUv.xy + uUv.zw;
   vColor = aColor;
   gl_Position = uProjection * eye;
 }
@@ -103,7 +104,7 @@ struct ShaderProgram {
   GLuint id = 0;
   GLint uModelView = -1, uProjection = -1, uNormalMatrix = -1, uTexture = -1, uBaseColor = -1,
         uTowardsLight = -1, uLightColour = -1, uAmbient = -1, uDiffuse = -1, uSpecular = -1,
-        uNeck = -1, uHead = -1, uShadeColor = -1, uToony = -1, uShadeShift = -1;
+        uNeck = -1, uHead = -1, uShadeColor = -1, uToony = -1, uShadeShift = -1, uUv = -1;
 };
 std::size_t programIndex(avatar::Shading shading, bool textured) {
   return std::size_t(shading) * 2 + (textured ? 1 : 0);
@@ -199,6 +200,8 @@ struct Renderer::Gpu {
     avatar::Shading shading = avatar::Shading::Lit;
     glm::vec3 shadeColor{1.f};
     float toony = 0.9f, shadeShift = 0.f;
+    int material = -1;                          // glTF material (DrawParams::uvTransforms)
+    glm::vec4 uvTransform{1.f, 1.f, 0.f, 0.f};  // its own, when the frame gives none
     std::vector<glm::vec3> basePos, baseNormal, pos, normal;
     std::vector<uint32_t> indices;
     std::vector<Target> targets;
@@ -267,6 +270,7 @@ ShaderProgram linkProgram(const GlApi& gl, const std::string& defines) {
   p.uShadeColor = loc("uShadeColor");
   p.uToony = loc("uToony");
   p.uShadeShift = loc("uShadeShift");
+  p.uUv = loc("uUv");
   return p;
 }
 
@@ -336,6 +340,8 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     p.shadeColor = ap.shadeColor;
     p.toony = ap.shadeToony;
     p.shadeShift = ap.shadeShift;
+    p.material = ap.material;
+    p.uvTransform = ap.uvTransform;
     // Back faces are skipped only in VRM files, whose exporters state each
     // material's sides; the bundled masks (and the emulated camera's face)
     // are open surfaces drawn from both sides, as before.
@@ -533,6 +539,9 @@ void Renderer::draw(const DrawParams& params) {
     gl_.glUniform3fv(prog.uShadeColor, 1, glm::value_ptr(p.shadeColor));
     gl_.glUniform1f(prog.uToony, p.toony);
     gl_.glUniform1f(prog.uShadeShift, p.shadeShift);
+    const bool moved = p.material >= 0 && std::size_t(p.material) < params.uvTransforms.size();
+    const glm::vec4 uv = moved ? params.uvTransforms[std::size_t(p.material)] : p.uvTransform;
+    gl_.glUniform4fv(prog.uUv, 1, glm::value_ptr(uv));
     gl_.glBindTexture(GL_TEXTURE_2D, p.texture);
     gl_.glDrawElements(GL_TRIANGLES, p.indexCount, GL_UNSIGNED_INT, nullptr);
   }

@@ -44,6 +44,9 @@ struct Lighting {
 
 struct DrawParams {
   std::span<const float> weights;  // one per avatar target (avatar.targetNames)
+  // Per glTF material, its texture transform (Puppet::uvTransforms); empty,
+  // or a material past its end: the primitive's own (KHR_texture_transform).
+  std::span<const glm::vec4> uvTransforms;
   Pose pose;
   Camera camera;
   Lighting lighting;

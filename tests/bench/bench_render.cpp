@@ -45,6 +45,7 @@ void renderAvatar(benchmark::State& state, const std::string& path) {
     au[mien::index(mien::Au::LCV)] = std::sin(0.7f * t);
     au[mien::index(mien::Au::LBV)] = std::cos(t);
     p.weights = puppet.weights(au);
+    p.uvTransforms = puppet.uvTransforms();
     p.pose.rotation = {0.1f * std::sin(t), 0.4f * std::sin(0.5f * t), 0.f};
     renderer.draw(p);
     renderer.readRgb(rgb);

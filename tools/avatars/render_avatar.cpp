@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
     mien::render::Renderer renderer(*ctx, puppet.avatar());
     mien::render::DrawParams p;
     p.weights = puppet.weights(au);
+    p.uvTransforms = puppet.uvTransforms();
     p.pose = mien::render::framingPose(puppet.avatar(), w, h, p.camera);
     p.pose.rotation = glm::radians(glm::vec3(deg[0], deg[1], deg[2]));
     renderer.draw(p);

@@ -65,6 +65,7 @@ class Scene {
   std::vector<uint8_t> render(const rig::AuValues& au, glm::vec3 rotation = glm::vec3(0)) {
     DrawParams p;
     p.weights = puppet_.weights(au);
+    p.uvTransforms = puppet_.uvTransforms();
     p.pose = base_;
     p.pose.rotation = rotation;
     renderer_->draw(p);
@@ -261,6 +262,44 @@ TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
     EXPECT_LT(bLo.x, w / 2);
     EXPECT_GT(bHi.x, w / 2);
     EXPECT_GT(wLo.x, w / 2 - 4);
+  }
+}
+
+// The VRM 1.0 specification's expression samples: no morph target, only
+// textureTransformBinds, which move a material's texture (its meters of
+// happy and blink, and a window that shows whether the override rules were
+// kept). Happy moves the happy meter's texture and not the blink meter's,
+// blink the other way; with both on, the sample's override rule holds back
+// the blink (Overrides: happy is binary and blends the blink down) or not
+// (Overridden: happy blends blink by its weight, 1).
+TEST(Render, VrmSpecificationSamplesDriveTheirTexturesByExpression) {
+  constexpr int w = 320, h = 240;
+  for (const char* file : {"VRMC_vrm_expressions_isBinary_Overrides.vrm",
+                           "VRMC_vrm_expressions_isBinary_Overridden.vrm"}) {
+    SCOPED_TRACE(file);
+    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + file;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+    Scene scene(path, w, h);
+    const auto neutral = scene.render({});
+    const auto happy = scene.render(aus({{Au::LCV, 1.f}, {Au::RCV, 1.f}}));
+    const auto blink = scene.render(aus({{Au::LEC, 1.f}, {Au::REC, 1.f}}));
+    const auto happied = changed(neutral, happy, w, h), blinked = changed(neutral, blink, w, h);
+    glm::ivec2 hLo, hHi, bLo, bHi;
+    ASSERT_TRUE(boxOf(happied, hLo, hHi));
+    ASSERT_TRUE(boxOf(blinked, bLo, bHi));
+    // Each changes its own meter (happy's row is above blink's) and the
+    // window above both.
+    std::size_t happyInBlinkRow = 0;
+    for (const auto& p : happied) happyInBlinkRow += p.y > bHi.y - 4 && p.y <= bHi.y;
+    EXPECT_EQ(happyInBlinkRow, 0u);
+    EXPECT_LT(hLo.y, bHi.y);
+    // Material 3 is the blink meter, 2 the happy one.
+    Puppet& p = scene.puppet();
+    p.weights(aus({{Au::LCV, 1.f}, {Au::RCV, 1.f}, {Au::LEC, 1.f}, {Au::REC, 1.f}}));
+    const glm::vec4 blinkMeter = p.uvTransforms()[3], happyMeter = p.uvTransforms()[2];
+    EXPECT_NEAR(happyMeter.z, 0.0009765625f, 1e-6f);
+    // Happy at 1 blends the blink down to 0: the blink meter stays at rest.
+    EXPECT_NEAR(blinkMeter.z, 0.5009765625f, 1e-6f);
   }
 }
 

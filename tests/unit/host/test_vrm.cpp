@@ -97,7 +97,7 @@ TEST(VrmAvatar, GodetteLoadsInBothVersionsWithItsExpressions) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(f0.centre()[i], f1.centre()[i], 0.01f) << i;
 }
 
-TEST(VrmAvatar, SpecificationSamplesLoadAndAreRefusedForWantOfMorphTargets) {
+TEST(VrmAvatar, SpecificationSamplesLoadWithTheirTextureTransformBinds) {
   for (const char* file : {"VRMC_vrm_expressions_isBinary_Overridden.vrm",
                            "VRMC_vrm_expressions_isBinary_Overrides.vrm"}) {
     SCOPED_TRACE(file);
@@ -109,14 +109,19 @@ TEST(VrmAvatar, SpecificationSamplesLoadAndAreRefusedForWantOfMorphTargets) {
     ASSERT_NE(happy, nullptr);
     EXPECT_EQ(happy->overrideBlink, ExpressionOverride::Blend);
     ASSERT_NE(find(a, "blink"), nullptr);
-    try {
-      Puppet::load(path);
-      ADD_FAILURE() << "a VRM with nothing to drive was accepted";
-    } catch (const std::runtime_error& e) {
-      const std::string m = e.what();
-      EXPECT_EQ(m.rfind(path + ": VRM 1.0 avatar has", 0), 0u) << m;
-      EXPECT_EQ(m.find('\n'), std::string::npos);
+    // No morph target: the expressions move textures.
+    ASSERT_EQ(happy->textureBinds.size(), 2u);
+    EXPECT_EQ(happy->textureBinds[0].material, 0u);
+    EXPECT_EQ(happy->textureBinds[0].transform, glm::vec4(0.125f, 0.125f, 0.875f, 0.f));
+    EXPECT_EQ(happy->textureBinds[1].material, 2u);
+    // The materials' own KHR_texture_transform.
+    bool window = false;
+    for (const auto& p : a.primitives) {
+      if (p.material == 0) window = p.uvTransform == glm::vec4(0.125f, 0.125f, 0.f, 0.f);
     }
+    EXPECT_TRUE(window);
+    const Puppet puppet = Puppet::load(path);
+    EXPECT_EQ(puppet.expressions().driven(), 2u);
   }
 }
 
@@ -233,6 +238,11 @@ TEST(VrmAvatar, BadFieldsAreRefusedNamingTheFileAndTheField) {
             "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0].index is not an index");
   EXPECT_EQ(loadError(vrm1(R"({"node":0,"index":"x","weight":1})")),
             "bad.vrm: VRMC_vrm expressions.preset.happy.morphTargetBinds[0].index is not a number");
+  EXPECT_EQ(
+      loadError(tinyVrm(
+          R"({"VRMC_vrm":{"expressions":{"preset":{"happy":{"textureTransformBinds":[{"material":5}]}}}}})")),
+      "bad.vrm: VRMC_vrm expressions.preset.happy.textureTransformBinds[0]: material 5 does not "
+      "exist");
   EXPECT_EQ(
       loadError(tinyVrm(
           R"({"VRMC_vrm":{"expressions":{"preset":{"happy":{"overrideBlink":"sometimes"}}}}})")),

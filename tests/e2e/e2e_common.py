@@ -2,7 +2,22 @@
 
 import json
 import os
+import shutil
 import socket
+import sys
+
+
+def fail(msg):
+    """Ends the test as failed with one line."""
+    print("FAILED:", msg, file=sys.stderr)
+    sys.exit(1)
+
+
+def fresh_dir(path):
+    """The folder at path, emptied (made when absent)."""
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    return path
 
 
 def free_udp_port():

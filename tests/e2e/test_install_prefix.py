@@ -6,9 +6,9 @@ build tree is compiled into them (a relocatable install)."""
 import argparse
 import json
 import os
-import shutil
 import subprocess
-import sys
+
+from e2e_common import fail, fresh_dir
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--build", required=True)
@@ -17,13 +17,7 @@ ap.add_argument("--work", required=True)
 a = ap.parse_args()
 
 
-def fail(msg):
-    print("FAILED:", msg, file=sys.stderr)
-    sys.exit(1)
-
-
-shutil.rmtree(a.work, ignore_errors=True)
-os.makedirs(a.work)
+fresh_dir(a.work)
 first = os.path.join(a.work, "prefix")
 r = subprocess.run(["cmake", "--install", a.build, "--prefix", first], capture_output=True, text=True)
 if r.returncode != 0:

@@ -4,9 +4,9 @@ starts both units; disable undoes it; bad input fails with one line."""
 import argparse
 import os
 import pwd
-import shutil
 import subprocess
-import sys
+
+from e2e_common import fail, fresh_dir
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--kiosk", required=True)
@@ -14,16 +14,9 @@ ap.add_argument("--work", required=True)
 a = ap.parse_args()
 
 
-def fail(msg):
-    print("FAILED:", msg, file=sys.stderr)
-    sys.exit(1)
-
-
-shutil.rmtree(a.work, ignore_errors=True)
-stubs = os.path.join(a.work, "bin")
-units = os.path.join(a.work, "units")
-os.makedirs(stubs)
-os.makedirs(units)
+fresh_dir(a.work)
+stubs = fresh_dir(os.path.join(a.work, "bin"))
+units = fresh_dir(os.path.join(a.work, "units"))
 log = os.path.join(a.work, "systemctl.log")
 for name, body in (("systemctl", f'echo "$*" >> {log}\n'), ("mien-device", "exit 0\n")):
     p = os.path.join(stubs, name)

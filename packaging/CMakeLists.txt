@@ -40,6 +40,35 @@ install(TARGETS mien-device RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONEN
 install(TARGETS mien-host mien-synth-clip RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT host)
 install(PROGRAMS mien-kiosk DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT host)
 
+# ---- manual pages: each program's --help, at build time --------------------
+set(see "The documents in ${CMAKE_INSTALL_FULL_DATADIR}/doc/mien-data (board.md, packaging.md, avatars.md, forwarding.md).")
+set(man_pages)
+# mien_man_page(NAME COMPONENT SUMMARY PROGRAM [TARGET]): NAME.1.gz from
+# PROGRAM --help (run under the cross build's emulator when TARGET is ours).
+function(mien_man_page name comp summary program)
+  set(target ${ARGN})
+  set(emulator "")
+  if(target AND CMAKE_CROSSCOMPILING_EMULATOR)
+    set(emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
+  endif()
+  set(out ${generated}/${name}.1.gz)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} "-DPROGRAM=${program}" "-DEMULATOR=${emulator}" -DNAME=${name}
+      "-DSUMMARY=${summary}" "-DSEE=${see}" -DOUT=${out} -P ${CMAKE_CURRENT_SOURCE_DIR}/manpage.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/manpage.cmake ${program} ${target}
+    COMMENT "Manual page ${name}(1)" VERBATIM)
+  install(FILES ${out} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ${comp})
+  set(man_pages ${man_pages} ${out} PARENT_SCOPE)
+endfunction()
+mien_man_page(mien-device device "camera to avatar face coefficients, on the board"
+  $<TARGET_FILE:mien-device> mien-device)
+mien_man_page(mien-host host "receive mien's face stream, draw the avatar, forward it"
+  $<TARGET_FILE:mien-host> mien-host)
+mien_man_page(mien-synth-clip host "the emulated camera's frames and ground truth"
+  $<TARGET_FILE:mien-synth-clip> mien-synth-clip)
+mien_man_page(mien-kiosk host "set a board up as a mien kiosk" ${CMAKE_CURRENT_SOURCE_DIR}/mien-kiosk)
+add_custom_target(mien_man_pages ALL DEPENDS ${man_pages})
+
 # ---- settings and units -----------------------------------------------------
 install(FILES ${config}/mien-device.toml DESTINATION ${MIEN_ETC_DEST} RENAME device.toml
   COMPONENT device)

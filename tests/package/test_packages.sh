@@ -70,9 +70,10 @@ expect() {  # expect DEB PATH...: each path is in the package
   for p in "$@"; do grep -qx "$p" <<<"$list" || fail "$(basename "$deb") has no $p"; done
 }
 expect "$dev" /usr/bin/mien-device /etc/mien/device.toml /lib/systemd/system/mien-device.service \
-  /usr/share/doc/mien-device/copyright /usr/share/doc/mien-device/changelog.gz
+  /usr/share/doc/mien-device/copyright /usr/share/doc/mien-device/changelog.gz /usr/share/man/man1/mien-device.1.gz
 expect "$host" /usr/bin/mien-host /usr/bin/mien-synth-clip /usr/bin/mien-kiosk /etc/mien/host.toml \
-  /lib/systemd/system/mien-host.service /usr/share/doc/mien-host/copyright
+  /lib/systemd/system/mien-host.service /usr/share/doc/mien-host/copyright /usr/share/man/man1/mien-host.1.gz \
+  /usr/share/man/man1/mien-synth-clip.1.gz /usr/share/man/man1/mien-kiosk.1.gz
 expect "$data" /usr/share/mien/candide3.wfm /usr/share/mien/candide3_aus.txt \
   /usr/share/mien/candide3_landmarks.txt /usr/share/mien/states/state_model.bin \
   /usr/share/mien/models/landmarks68.mien /usr/share/mien/rig/arkit.txt /usr/share/mien/avatars/human.glb \

@@ -196,8 +196,8 @@ struct Renderer::Gpu {
     GLuint texture = 0;
     glm::vec4 baseColor{1.f};
     bool recomputeNormals = true;
-    bool cull = false;  // single-sided material: back faces are skipped
-    avatar::Shading shading = avatar::Shading::Lit;
+    bool cull = false;        // single-sided material: back faces are skipped
+    std::size_t program = 0;  // its shader variant: an index into Gpu::programs
     glm::vec3 shadeColor{1.f};
     float toony = 0.9f, shadeShift = 0.f;
     int material = -1;                          // glTF material (DrawParams::uvTransforms)
@@ -207,11 +207,9 @@ struct Renderer::Gpu {
     std::vector<Target> targets;
     std::vector<float> interleaved;  // pos, normal per vertex
   };
-  using Program = ShaderProgram;
   std::vector<Prim> prims;
-  std::vector<std::size_t> programOf;  // per prim, an index into programs
   std::vector<GLuint> textures;
-  std::array<Program, kPrograms> programs;
+  std::array<ShaderProgram, kPrograms> programs;
 };
 
 namespace {
@@ -292,16 +290,6 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
   readback_.resize(std::size_t(context_.width()) * std::size_t(context_.height()) * 4);
 
   Gpu& g = *gpu_;
-  // The shader variants this avatar's materials need.
-  for (const auto& ap : avatar.primitives) {
-    const bool textured = ap.texture >= 0 && std::size_t(ap.texture) < avatar.images.size();
-    const std::size_t k = programIndex(ap.shading, textured);
-    g.programOf.push_back(k);
-    if (g.programs[k].id == 0) {
-      g.programs[k] = linkProgram(gl_, "#define SHADING " + std::to_string(int(ap.shading)) +
-                                           "\n#define TEXTURED " + (textured ? "1" : "0") + "\n");
-    }
-  }
   head_ = avatar.head;
 
   for (const auto& im : avatar.images) {
@@ -336,7 +324,6 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     p.normal = p.baseNormal;
     p.indices = ap.indices;
     p.baseColor = ap.baseColor;
-    p.shading = ap.shading;
     p.shadeColor = ap.shadeColor;
     p.toony = ap.shadeToony;
     p.shadeShift = ap.shadeShift;
@@ -349,6 +336,14 @@ Renderer::Renderer(GlContext& context, const avatar::Avatar& avatar)
     p.texture = ap.texture >= 0 && std::size_t(ap.texture) < g.textures.size()
                     ? g.textures[std::size_t(ap.texture)]
                     : 0;
+    // The shader variant of its shading and texturing, linked the first
+    // time a primitive needs it.
+    p.program = programIndex(ap.shading, p.texture != 0);
+    if (g.programs[p.program].id == 0) {
+      g.programs[p.program] =
+          linkProgram(gl_, "#define SHADING " + std::to_string(int(ap.shading)) +
+                               "\n#define TEXTURED " + (p.texture != 0 ? "1" : "0") + "\n");
+    }
     p.targets.resize(targetCount_);
     for (std::size_t t = 0; t < targetCount_ && t < ap.targetPositions.size(); ++t) {
       const auto& d = ap.targetPositions[t];
@@ -503,7 +498,7 @@ void Renderer::draw(const DrawParams& params) {
 
   const Gpu& g = *gpu_;
   // The frame's uniforms, in every variant this avatar uses.
-  for (const Gpu::Program& prog : g.programs) {
+  for (const ShaderProgram& prog : g.programs) {
     if (!prog.id) continue;
     gl_.glUseProgram(prog.id);
     gl_.glUniformMatrix4fv(prog.uModelView, 1, GL_FALSE, glm::value_ptr(modelView));
@@ -522,7 +517,7 @@ void Renderer::draw(const DrawParams& params) {
   for (std::size_t i = 0; i < g.prims.size(); ++i) {
     morph(i, params.weights);
     const Gpu::Prim& p = g.prims[i];
-    const Gpu::Program& prog = g.programs[g.programOf[i]];
+    const ShaderProgram& prog = g.programs[p.program];
     gl_.glUseProgram(prog.id);
     gl_.glBindVertexArray(p.vao);
     gl_.glBindBuffer(GL_ARRAY_BUFFER, p.dynamicVbo);

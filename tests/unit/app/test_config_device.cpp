@@ -203,7 +203,11 @@ class DeviceArgs : public ::testing::Test {
   void SetUp() override {
     dir_ = std::filesystem::path(MIEN_BINARY_DIR) / "test_config_device";
     std::filesystem::create_directories(dir_);
-    file_ = (dir_ / "d.toml").string();
+    // One file per test: ctest runs the tests as parallel processes, and a
+    // shared file was truncated by one test's SetUp while another read it.
+    file_ = (dir_ / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                     ".toml"))
+                .string();
     std::ofstream(file_) << "[camera]\nsource = \"file:a.png\"\nfps = 15\n"
                             "[link]\nsend = \"udp:127.0.0.1:9\"\ndevice_id = 3\n"
                             "[stats]\nenabled = true\n";

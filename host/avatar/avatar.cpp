@@ -324,7 +324,15 @@ struct Loader {
     }
     slotsOfMesh[std::size_t(meshIndex)] = slot;
     const glm::mat3 linear(world);
-    const glm::mat3 normalMat = glm::transpose(glm::inverse(linear));
+    // Normals go through the inverse transpose, scaled to keep their length
+    // (a pure rotation when the node's scale is uniform): base normals are
+    // normalised anyway, but a morph target's normal deltas are added to them
+    // as they are, and a node scaled by 1/100 (centimetre files, quantized
+    // meshes) would otherwise make them 100 times too long.
+    glm::mat3 normalMat = glm::transpose(glm::inverse(linear));
+    if (const float det = std::abs(glm::determinant(normalMat)); det > 0.f && std::isfinite(det)) {
+      normalMat /= std::cbrt(det);
+    }
     for (const auto& gp : mesh.primitives) {
       const int mode = gp.mode < 0 ? TINYGLTF_MODE_TRIANGLES : gp.mode;
       if (mode != TINYGLTF_MODE_TRIANGLES) continue;  // points, lines, strips: not a face

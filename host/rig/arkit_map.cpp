@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace mien::rig {
 
@@ -44,6 +45,16 @@ ArkitMap::Term parseTerm(std::string_view s, std::string_view source, int line) 
 std::optional<std::size_t> arkitIndex(std::string_view n) {
   for (std::size_t i = 0; i < kArkitCount; ++i) {
     if (kArkitNames[i] == n) return i;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::size_t> arkitIndexOfTarget(std::string_view n) {
+  if (const auto i = arkitIndex(n)) return i;
+  if (n.size() > 2 && n[n.size() - 2] == '_' && (n.back() == 'L' || n.back() == 'R')) {
+    std::string full(n.substr(0, n.size() - 2));
+    full += n.back() == 'L' ? "Left" : "Right";
+    return arkitIndex(full);
   }
   return std::nullopt;
 }

@@ -41,6 +41,10 @@ inline constexpr std::array<std::string_view, kArkitCount> kArkitNames = {
     "tongueOut"};
 
 std::optional<std::size_t> arkitIndex(std::string_view name);
+// The same for an avatar's morph target, which may also carry the side as a
+// suffix, as Face Cap and three.js's facecap.glb name them: "eyeBlink_L" is
+// eyeBlinkLeft, "mouthSmile_R" mouthSmileRight.
+std::optional<std::size_t> arkitIndexOfTarget(std::string_view name);
 
 using ArkitWeights = std::array<float, kArkitCount>;
 

@@ -9,7 +9,7 @@ TargetBinding::TargetBinding(const std::vector<std::string>& names) {
     if (const auto t = targetFromName(n)) {
       s = {Source::Rig, index(*t)};
       ++rigBound_;
-    } else if (const auto a = arkitIndex(n)) {
+    } else if (const auto a = arkitIndexOfTarget(n)) {
       s = {Source::Arkit, *a};
       ++arkitBound_;
     }

@@ -181,6 +181,9 @@ void Host::printStart() const {
   if (avatar_) {
     std::fprintf(stderr, "mien-host: drawing %s on %s\n", config_.avatar.c_str(),
                  avatar_->describe().c_str());
+    for (const std::string& w : avatar_->puppet->avatar().warnings) {
+      std::fprintf(stderr, "mien-host: warning: %s\n", w.c_str());
+    }
   }
 }
 

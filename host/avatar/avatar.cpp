@@ -2,6 +2,8 @@
 
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -14,6 +16,9 @@
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#if MIEN_HAVE_MESHOPT
+#include <meshoptimizer.h>
+#endif
 
 namespace mien::avatar {
 
@@ -277,6 +282,15 @@ struct Loader {
     const int t = pbr.baseColorTexture.index;
     if (t < 0 || std::size_t(t) >= m.textures.size()) return -1;
     const int img = m.textures[std::size_t(t)].source;
+    if (img < 0 && m.textures[std::size_t(t)].extensions.count("KHR_texture_basisu")) {
+      const std::string w = std::string(source) + ": textures[" + std::to_string(t) +
+                            "] is KHR_texture_basisu (KTX2), which mien does not decode: drawn in "
+                            "its material's colour";
+      if (std::find(out.warnings.begin(), out.warnings.end(), w) == out.warnings.end()) {
+        out.warnings.push_back(w);
+      }
+      return -1;
+    }
     if (img < 0 || std::size_t(img) >= m.images.size()) return -1;
     if (imageOfTexture[std::size_t(img)] >= 0) return imageOfTexture[std::size_t(img)];
     const auto& gi = m.images[std::size_t(img)];
@@ -804,14 +818,154 @@ void refuseUnsupportedExtensions(const uint8_t* data, std::size_t size, std::str
   if (at == std::string_view::npos) return;
   const auto end = text.find(']', at);
   const std::string_view list = text.substr(at, end == std::string_view::npos ? 256 : end - at);
-  for (const char* ext : {"EXT_meshopt_compression", "KHR_draco_mesh_compression",
-                          "KHR_texture_basisu", "KHR_mesh_quantization"}) {
+  // KHR_texture_basisu is not refused: its textures are left out (the
+  // materials keep their colours); KHR_mesh_quantization's integer
+  // attributes are read like any other accessor.
+  for (const char* ext : {
+#if !MIEN_HAVE_MESHOPT
+         "EXT_meshopt_compression",
+#endif
+             "KHR_draco_mesh_compression"
+       }) {
     if (list.find(ext) != std::string_view::npos) {
       fail(source, std::string("needs the glTF extension ") + ext +
                        ", which mien does not read (export it without that compression)");
     }
   }
 }
+
+// Images tinygltf is handed: KTX2 (KHR_texture_basisu) is not decoded here;
+// its image stays empty and the texture that uses it is left out (the file
+// names it with the extension, never as a plain source).
+bool loadImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn,
+               int width, int height, const unsigned char* bytes, int size, void* user) {
+  if (image->mimeType == "image/ktx2") return true;
+  return tinygltf::LoadImageData(image, index, err, warn, width, height, bytes, size, user);
+}
+
+#if MIEN_HAVE_MESHOPT
+// A binary glTF whose buffers include EXT_meshopt_compression fallbacks (no
+// uri, no bytes: the decoder fills them) is rewritten so that tinygltf, which
+// takes any buffer without a uri for the file's own binary chunk, accepts it:
+// each fallback gets a data uri of 4 zero bytes (decodeMeshopt
+// gives it its bytes). Other files are returned unchanged (empty).
+std::vector<uint8_t> withoutMeshoptFallbacks(const uint8_t* data, std::size_t size) {
+  if (size < 20 || std::memcmp(data, "glTF", 4) != 0) return {};
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, data + 12, 4);
+  if (std::memcmp(data + 16, "JSON", 4) != 0 || jsonLength > size - 20) return {};
+  nlohmann::json j = nlohmann::json::parse(data + 20, data + 20 + jsonLength, nullptr, false);
+  if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return {};
+  bool changed = false;
+  for (auto& b : j["buffers"]) {
+    if (b.is_object() && !b.contains("uri") && b.contains("extensions") &&
+        b["extensions"].is_object() && b["extensions"].contains("EXT_meshopt_compression")) {
+      b["uri"] = "data:application/octet-stream;base64,AAAAAA==";  // 4 zero bytes
+      b["byteLength"] = 4;
+      changed = true;
+    }
+  }
+  if (!changed) return {};
+  std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  while (text.size() % 4 != 0) text += ' ';
+  std::vector<uint8_t> out(data, data + 12);
+  const std::size_t rest = 20 + std::size_t(jsonLength);
+  const std::size_t binStart = std::min(size, (rest + 3) / 4 * 4);
+  const uint32_t newJson = uint32_t(text.size());
+  const uint8_t* jl = reinterpret_cast<const uint8_t*>(&newJson);
+  out.insert(out.end(), jl, jl + 4);
+  out.insert(out.end(), {'J', 'S', 'O', 'N'});
+  out.insert(out.end(), text.begin(), text.end());
+  out.insert(out.end(), data + binStart, data + size);
+  const uint32_t total = uint32_t(out.size());
+  std::memcpy(out.data() + 8, &total, 4);
+  return out;
+}
+
+// EXT_meshopt_compression: each compressed buffer view is decoded (Debian's
+// meshoptimizer) into its place in the fallback buffer, which the file leaves
+// empty; readers then see an uncompressed view. Every size and offset is
+// checked first, each view is decoded into its own vector (the source may be
+// the same buffer), and all of them together stay below kMaxDecoded.
+void decodeMeshopt(tinygltf::Model& m, std::string_view source) {
+  constexpr std::size_t kMaxDecoded = std::size_t(1) << 28;  // 256 MiB
+  constexpr double kMaxNumber = double(std::size_t(1) << 40);
+  std::size_t decoded = 0;
+  for (std::size_t v = 0; v < m.bufferViews.size(); ++v) {
+    tinygltf::BufferView& view = m.bufferViews[v];
+    const auto it = view.extensions.find("EXT_meshopt_compression");
+    if (it == view.extensions.end()) continue;
+    const tinygltf::Value& e = it->second;
+    const std::string field = "bufferViews[" + std::to_string(v) + "] EXT_meshopt_compression";
+    auto number = [&](const char* key) {
+      if (!e.Has(key)) return std::size_t(0);
+      const tinygltf::Value& n = e.Get(key);
+      if (!n.IsNumber() || !(n.GetNumberAsDouble() >= 0) || n.GetNumberAsDouble() > kMaxNumber) {
+        fail(source, field + "." + key + " is not a size");
+      }
+      return std::size_t(n.GetNumberAsDouble());
+    };
+    auto text = [&](const char* key, const char* fallback) {
+      return e.Has(key) && e.Get(key).IsString() ? e.Get(key).Get<std::string>()
+                                                 : std::string(fallback);
+    };
+    const std::size_t buffer = number("buffer"), offset = number("byteOffset");
+    const std::size_t length = number("byteLength"), stride = number("byteStride");
+    const std::size_t count = number("count");
+    const std::string mode = text("mode", ""), filter = text("filter", "NONE");
+    if (!e.Has("buffer") || buffer >= m.buffers.size()) fail(source, field + ".buffer is missing");
+    const std::vector<unsigned char>& src = m.buffers[buffer].data;
+    if (offset > src.size() || length > src.size() - offset) {
+      fail(source, field + " reads past the end of buffer " + std::to_string(buffer));
+    }
+    if (stride == 0 || stride > 256 || count > (std::size_t(1) << 26)) {
+      fail(source, field + " has a bad byteStride or count");
+    }
+    if (view.buffer < 0 || std::size_t(view.buffer) >= m.buffers.size()) {
+      fail(source, "bufferViews[" + std::to_string(v) + "] refers to a missing buffer");
+    }
+    const std::size_t bytes = stride * count;
+    if (bytes > view.byteLength || view.byteOffset > kMaxDecoded || view.byteLength > kMaxDecoded ||
+        (decoded += bytes) > kMaxDecoded) {
+      fail(source, field + ": count * byteStride does not fit the view, or is implausibly large");
+    }
+    std::vector<unsigned char> out(bytes);
+    const unsigned char* in = src.data() + offset;
+    int rc = -1;
+    if (mode == "ATTRIBUTES") {
+      if (stride % 4 != 0) fail(source, field + ": attributes need a byteStride of 4n");
+      rc = meshopt_decodeVertexBuffer(out.data(), count, stride, in, length);
+    } else if (mode == "TRIANGLES" || mode == "INDICES") {
+      if (stride != 2 && stride != 4) fail(source, field + ": indices need a byteStride of 2 or 4");
+      if (mode == "TRIANGLES" && count % 3 != 0) fail(source, field + ": count is not 3n");
+      if (filter != "NONE") fail(source, field + ": a filter applies to attributes only");
+      rc = mode == "TRIANGLES" ? meshopt_decodeIndexBuffer(out.data(), count, stride, in, length)
+                               : meshopt_decodeIndexSequence(out.data(), count, stride, in, length);
+    } else {
+      fail(source, field + ".mode '" + mode + "' is not ATTRIBUTES, TRIANGLES or INDICES");
+    }
+    if (rc != 0) fail(source, field + ": the compressed data is corrupt");
+    if (filter == "OCTAHEDRAL") {
+      if (stride != 4 && stride != 8) {
+        fail(source, field + ": OCTAHEDRAL needs a byteStride of 4 or 8");
+      }
+      meshopt_decodeFilterOct(out.data(), count, stride);
+    } else if (filter == "QUATERNION") {
+      if (stride != 8) fail(source, field + ": QUATERNION needs a byteStride of 8");
+      meshopt_decodeFilterQuat(out.data(), count, stride);
+    } else if (filter == "EXPONENTIAL") {
+      meshopt_decodeFilterExp(out.data(), count, stride);
+    } else if (filter != "NONE") {
+      fail(source, field + ".filter '" + filter + "' is not known");
+    }
+    std::vector<unsigned char>& dst = m.buffers[std::size_t(view.buffer)].data;
+    if (dst.size() < view.byteOffset + view.byteLength) {
+      dst.resize(view.byteOffset + view.byteLength);
+    }
+    std::copy(out.begin(), out.end(), dst.begin() + std::ptrdiff_t(view.byteOffset));
+  }
+}
+#endif
 
 }  // namespace
 
@@ -873,7 +1027,15 @@ Bounds headAndShoulders(const Avatar& avatar) {
 
 Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_view source) {
   refuseUnsupportedExtensions(data, size, source);
+#if MIEN_HAVE_MESHOPT
+  const std::vector<uint8_t> rewritten = withoutMeshoptFallbacks(data, size);
+  if (!rewritten.empty()) {
+    data = rewritten.data();
+    size = rewritten.size();
+  }
+#endif
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(loadImage, nullptr);  // nullptr: tinygltf's default options
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
@@ -892,6 +1054,9 @@ Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_v
     if (e.size() > 160) e = e.substr(0, 157) + "...";
     fail(source, "not a valid glTF 2.0 file (" + e + ")");
   }
+#if MIEN_HAVE_MESHOPT
+  decodeMeshopt(model, source);
+#endif
   Avatar avatar;
   Loader l{model, source, avatar, std::vector<int>(model.images.size(), -1),
            std::vector<std::vector<std::size_t>>(model.meshes.size())};

@@ -100,6 +100,9 @@ struct Expression {
 
 struct Avatar {
   std::string name;
+  // What the loader left out and the avatar is drawn without, one line each
+  // naming the file and the field (e.g. a KTX2 texture): shown at start-up.
+  std::vector<std::string> warnings;
   std::vector<std::string> targetNames;
   std::vector<Primitive> primitives;
   std::vector<Image> images;

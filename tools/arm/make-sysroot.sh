@@ -23,6 +23,7 @@ packages=(
   libgtest-dev libgmock-dev
   # configure-time only: the top-level CMakeLists configures host/ too
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
+  libmeshoptimizer-dev
 )
 
 mkdir -p "$state"/{lists/partial,archives/partial,etc}

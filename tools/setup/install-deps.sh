@@ -10,8 +10,10 @@ packages=(
   # firmware app and drivers
   libopencv-dev opencv-data libdlib-dev libdlib-data libceres-dev
   libgpiod-dev libcamera-dev libtomlplusplus-dev libjpeg62-turbo-dev libsodium-dev
-  # host (nlohmann-json: the recording reader, host/replay)
+  # host (nlohmann-json: the recording reader, host/replay; meshoptimizer: glTF
+  # files with EXT_meshopt_compression)
   libglm-dev libosmesa6-dev libglfw3-dev libtinygltf-dev liblo-dev nlohmann-json3-dev
+  libmeshoptimizer-dev
   # tests and benchmarks (xvfb: the window renderer's test without a screen)
   libgtest-dev libgmock-dev libbenchmark-dev valgrind xvfb
   # the face-state tools' convention tests (tests/tools)

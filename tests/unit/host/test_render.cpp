@@ -209,14 +209,19 @@ std::vector<std::string> godettes() {
   return out;
 }
 
-// The pixels where a and b differ.
+// The pixels where a and b differ by more than `levels` in a channel.
 std::vector<glm::ivec2> changed(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w,
-                                int h) {
+                                int h, int levels = 0) {
   std::vector<glm::ivec2> out;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const std::size_t i = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3;
-      if (a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2]) out.push_back({x, y});
+      for (std::size_t c = i; c < i + 3; ++c) {
+        if (std::abs(int(a[c]) - int(b[c])) > levels) {
+          out.push_back({x, y});
+          break;
+        }
+      }
     }
   }
   return out;
@@ -230,18 +235,22 @@ bool boxOf(const std::vector<glm::ivec2>& px, glm::ivec2& lo, glm::ivec2& hi) {
   return !px.empty();
 }
 
-TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
-  // Godette (VRM 0.x, bundled, and 1.0) through its expressions.
+// A blink changes the eyes and not the mouth, an open jaw the mouth and not
+// the eyes, a wink of the left eye only the image's right side.
+// `levels`: how far a pixel must change to count (0: any change).
+void expectBlinksWithItsEyesAndTalksWithItsMouth(const std::vector<std::string>& paths,
+                                                 int levels = 0) {
   constexpr int w = 320, h = 240;
-  for (const std::string& path : godettes()) {
+  for (const std::string& path : paths) {
     SCOPED_TRACE(path);
     Scene scene(path, w, h);
     const auto neutral = scene.render({});
     const auto blink = scene.render(aus({{Au::LEC, 1.f}, {Au::REC, 1.f}}));
     const auto open = scene.render(aus({{Au::CJV, 1.f}}));
     const auto wink = scene.render(aus({{Au::LEC, 1.f}}));
-    const auto blinked = changed(neutral, blink, w, h), opened = changed(neutral, open, w, h),
-               winked = changed(neutral, wink, w, h);
+    const auto blinked = changed(neutral, blink, w, h, levels),
+               opened = changed(neutral, open, w, h, levels),
+               winked = changed(neutral, wink, w, h, levels);
     glm::ivec2 bLo, bHi, mLo, mHi, wLo, wHi;
     ASSERT_TRUE(boxOf(blinked, bLo, bHi));
     ASSERT_TRUE(boxOf(opened, mLo, mHi));
@@ -263,6 +272,21 @@ TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
     EXPECT_GT(bHi.x, w / 2);
     EXPECT_GT(wLo.x, w / 2 - 4);
   }
+}
+
+TEST(Render, VrmCharacterBlinksWithItsEyesAndTalksWithItsMouth) {
+  // Godette (VRM 0.x, bundled, and 1.0) through its expressions.
+  expectBlinksWithItsEyesAndTalksWithItsMouth(godettes());
+}
+
+TEST(Render, ArkitHeadBlinksWithItsEyesAndTalksWithItsMouth) {
+  // three.js's Face Cap head (test-only): 52 ARKit targets named with _L / _R,
+  // meshopt-compressed and quantized, in a node scaled to centimetres.
+  const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/facecap.glb";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  // Its normal targets are 8-bit: every target nudges the shading of the
+  // whole face by a level or two, so only changes of more than 8 count.
+  expectBlinksWithItsEyesAndTalksWithItsMouth({path}, 8);
 }
 
 // The VRM 1.0 specification's expression samples: no morph target, only

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -17,6 +20,7 @@
 #include "render/puppet.h"
 #include "rig/arkit_map.h"
 #include "rig/rig.h"
+#include "rig/target_binding.h"
 #include "wire/au_frame.h"
 
 namespace mien::render {
@@ -146,18 +150,57 @@ TEST(VrmAvatar, PlainGltfTargetsNamedAfterPresetsAreExpressions) {
   EXPECT_FLOAT_EQ(w[angry], 1.f);
 }
 
-TEST(VrmAvatar, CompressedMeshesAreRefusedNamingTheExtension) {
-  // three.js's Face Cap head (test-only): EXT_meshopt_compression.
+TEST(VrmAvatar, CompressedQuantizedArkitHeadLoads) {
+  // three.js's Face Cap head (test-only): EXT_meshopt_compression (decoded
+  // with Debian's meshoptimizer), KHR_mesh_quantization, and a KTX2 texture
+  // (KHR_texture_basisu), which is left out with a warning.
   const std::string path = sharedAvatar("facecap.glb");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  const avatar::Avatar a = avatar::loadAvatar(path);
+  EXPECT_EQ(a.targetNames.size(), 52u);
+  ASSERT_EQ(a.warnings.size(), 1u);
+  EXPECT_EQ(a.warnings[0], path +
+                               ": textures[0] is KHR_texture_basisu (KTX2), which mien does not "
+                               "decode: drawn in its material's colour");
+  // Dequantized: the head's accessor spans 9762 x 12089 x 11991 steps of
+  // 1.95e-4 (its node's scale times its parents' 0.01 and 10), and the parent
+  // turns it 90 degrees about x: 2.34 units tall (the file is not in metres).
+  const float height = avatar::meshBounds(a).size().y;
+  EXPECT_GT(height, 2.2f);
+  EXPECT_LT(height, 2.45f);
+  // Every one of its names binds: jawOpen and mouthPucker to the rig's own
+  // targets of those names, the other 50 to ARKit weights, _L / _R ones too.
+  rig::TargetBinding binding(a.targetNames);
+  EXPECT_EQ(binding.rigBound(), 2u);
+  EXPECT_EQ(binding.arkitBound(), 50u);
+  // Its normals stay unit length under the node's 1/100 scale, and so do its
+  // normal targets' sums (they were 5000 times too long once).
+  for (const auto& p : a.primitives) {
+    for (const auto& n : p.normals) ASSERT_NEAR(glm::length(n), 1.f, 1e-3f);
+    for (const auto& t : p.targetNormals) {
+      for (std::size_t i = 0; i < t.size(); ++i) ASSERT_LT(glm::length(p.normals[i] + t[i]), 2.5f);
+    }
+  }
+}
+
+TEST(VrmAvatar, CompressedDataThatDoesNotDecodeIsRefusedNamingTheView) {
+  // facecap.glb with a byte of its first compressed view altered.
+  const std::string path = sharedAvatar("facecap.glb");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared avatar absent: " << path;
+  std::ifstream f(path, std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, bytes.data() + 12, 4);
+  // bufferViews[1] reads buffer 0 (the BIN chunk) from byte 73536: its header byte.
+  const std::size_t bin = 20 + jsonLength + 8;
+  bytes[bin + 73536] ^= 0xff;
   try {
-    avatar::loadAvatar(path);
-    ADD_FAILURE() << "a meshopt-compressed file was read";
+    avatar::loadAvatarFromMemory(bytes.data(), bytes.size(), "altered.glb");
+    ADD_FAILURE() << "altered compressed data was read";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path +
-                  ": needs the glTF extension EXT_meshopt_compression, which mien does not "
-                  "read (export it without that compression)");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "altered.glb: bufferViews[1] EXT_meshopt_compression: the compressed data is corrupt");
   }
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
@@ -844,29 +845,36 @@ bool loadImage(tinygltf::Image* image, const int index, std::string* err, std::s
 }
 
 #if MIEN_HAVE_MESHOPT
-// A binary glTF whose buffers include EXT_meshopt_compression fallbacks (no
-// uri, no bytes: the decoder fills them) is rewritten so that tinygltf, which
-// takes any buffer without a uri for the file's own binary chunk, accepts it:
-// each fallback gets a data uri of 4 zero bytes (decodeMeshopt
-// gives it its bytes). Other files are returned unchanged (empty).
+// A glTF whose buffers include EXT_meshopt_compression fallbacks (no uri, no
+// bytes: the decoder fills them) is rewritten so that tinygltf, which takes a
+// buffer without a uri for a binary file's own chunk (and refuses it in a
+// text file), accepts it: each fallback gets a data uri of 4 zero bytes
+// (decodeMeshopt gives it its bytes). Other files are returned unchanged
+// (empty).
 std::vector<uint8_t> withoutMeshoptFallbacks(const uint8_t* data, std::size_t size) {
-  if (size < 20 || std::memcmp(data, "glTF", 4) != 0) return {};
-  uint32_t jsonLength = 0;
-  std::memcpy(&jsonLength, data + 12, 4);
-  if (std::memcmp(data + 16, "JSON", 4) != 0 || jsonLength > size - 20) return {};
-  nlohmann::json j = nlohmann::json::parse(data + 20, data + 20 + jsonLength, nullptr, false);
+  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+  uint32_t jsonLength = uint32_t(std::min<std::size_t>(size, UINT32_MAX));
+  const uint8_t* json = data;
+  if (binary) {
+    if (size < 20) return {};
+    std::memcpy(&jsonLength, data + 12, 4);
+    if (std::memcmp(data + 16, "JSON", 4) != 0 || jsonLength > size - 20) return {};
+    json = data + 20;
+  }
+  nlohmann::json j = nlohmann::json::parse(json, json + jsonLength, nullptr, false);
   if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return {};
   bool changed = false;
   for (auto& b : j["buffers"]) {
     if (b.is_object() && !b.contains("uri") && b.contains("extensions") &&
         b["extensions"].is_object() && b["extensions"].contains("EXT_meshopt_compression")) {
-      b["uri"] = "data:application/octet-stream;base64,AAAAAA==";  // 4 zero bytes
+      b["uri"] = "data:application/octet-stream;base64,AAAAAA==";
       b["byteLength"] = 4;
       changed = true;
     }
   }
   if (!changed) return {};
   std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (!binary) return std::vector<uint8_t>(text.begin(), text.end());
   while (text.size() % 4 != 0) text += ' ';
   std::vector<uint8_t> out(data, data + 12);
   const std::size_t rest = 20 + std::size_t(jsonLength);

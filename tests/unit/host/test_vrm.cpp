@@ -183,6 +183,28 @@ TEST(VrmAvatar, CompressedQuantizedArkitHeadLoads) {
   }
 }
 
+TEST(VrmAvatar, CompressedTextFileDecodesToItsTriangleAndTarget) {
+  // The fuzz corpus's seed: a .gltf whose triangle, morph target and indices
+  // are meshopt-compressed (made with meshopt_encodeVertexBuffer and
+  // meshopt_encodeIndexBuffer), with a fallback buffer without a uri.
+#if !MIEN_HAVE_MESHOPT
+  GTEST_SKIP() << "built without meshoptimizer (libmeshoptimizer-dev)";
+#endif
+  const avatar::Avatar a =
+      avatar::loadAvatar(MIEN_SOURCE_DIR "/tests/fuzz/corpus/avatar/meshopt.gltf");
+  ASSERT_EQ(a.primitives.size(), 1u);
+  const avatar::Primitive& p = a.primitives[0];
+  ASSERT_EQ(p.positions.size(), 3u);
+  EXPECT_EQ(p.positions[0], glm::vec3(-0.1f, 0.f, 0.f));
+  EXPECT_EQ(p.positions[1], glm::vec3(0.1f, 0.f, 0.f));
+  EXPECT_EQ(p.positions[2], glm::vec3(0.f, 0.2f, 0.f));
+  EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2}));
+  ASSERT_EQ(a.targetNames, std::vector<std::string>{"jawOpen"});
+  ASSERT_EQ(p.targetPositions[0].size(), 3u);
+  EXPECT_EQ(p.targetPositions[0][2], glm::vec3(0.f, 0.05f, 0.f));
+  EXPECT_EQ(p.targetPositions[0][0], glm::vec3(0.f));
+}
+
 TEST(VrmAvatar, CompressedDataThatDoesNotDecodeIsRefusedNamingTheView) {
   // facecap.glb with a byte of its first compressed view altered.
   const std::string path = sharedAvatar("facecap.glb");

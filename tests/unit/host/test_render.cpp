@@ -580,46 +580,64 @@ class XServer {
 };
 
 TEST(Render, WindowUnderXvfbDrawsWhatOffscreenDraws) {
-  // The same frame of the VRM character through OSMesa and through a GLFW
+  // The same frame of every avatar here (the bundled ones, and those of
+  // ../shared/avatars that are present) through OSMesa and through a GLFW
   // window on an X server (a private Xvfb when there is no display).
   XServer x;
   if (!x.ok()) GTEST_SKIP() << "no display, and no Xvfb to start one (Debian package xvfb)";
   constexpr int w = 320, h = 240;
-  Puppet puppet = Puppet::load(kAvatarDir + "/godette.vrm");
-  rig::AuValues au{};
-  au[index(Au::CJV)] = 0.6f;
-  au[index(Au::LEC)] = 1.f;
-  std::vector<std::vector<uint8_t>> images;
-  for (bool window : {false, true}) {
-    std::string error;
-    auto ctx = window ? createWindowContext(w, h, "mien test", false, error)
-                      : createOffscreenContext(w, h, error);
-    ASSERT_TRUE(ctx) << error;
-    Renderer r(*ctx, puppet.avatar());
-    DrawParams p;
-    p.pose = framingPose(puppet.avatar(), w, h, p.camera);
-    p.pose.rotation = glm::vec3(0.1f, 0.3f, 0.f);
-    p.weights = puppet.weights(au);
-    r.draw(p);
-    images.emplace_back(std::size_t(w * h * 3));
-    r.readRgb(images.back());
+  std::vector<std::string> paths;
+  for (const char* f : {"godette.vrm", "human.glb", "cartoon.glb", "box.glb"}) {
+    paths.push_back(kAvatarDir + "/" + f);
   }
-  std::size_t off = 0;
-  double sum = 0;
-  for (std::size_t i = 0; i < images[0].size(); ++i) {
-    const int d = std::abs(int(images[0][i]) - int(images[1][i]));
-    sum += d;
-    off += d > 8;
+  for (const char* f : {"Godette_vrm1.vrm", "RobotExpressive.glb", "facecap.glb",
+                        "VRMC_vrm_expressions_isBinary_Overrides.vrm"}) {
+    const std::string path = std::string(MIEN_SHARED_DATA) + "/../avatars/" + f;
+    if (std::filesystem::exists(path)) paths.push_back(path);
   }
-  std::printf("window against offscreen: mean channel difference %.4f, %zu channels over 8\n",
-              sum / double(images[0].size()), off);
-  EXPECT_LE(sum / double(images[0].size()), 1.0);
-  EXPECT_LE(off, images[0].size() / 200) << "channels more than 8 apart";
-  // Both drew the character (not two blank or unread frames).
-  for (const auto& im : images) {
-    std::size_t lit = 0;
-    for (std::size_t i = 0; i < im.size(); i += 3) lit += im[i] + im[i + 1] + im[i + 2] > 200;
-    EXPECT_GT(lit, std::size_t(w * h / 8));
+  for (const std::string& path : paths) {
+    SCOPED_TRACE(path);
+    Puppet puppet = Puppet::load(path);
+    rig::AuValues au{};
+    au[index(Au::CJV)] = 0.6f;
+    au[index(Au::LEC)] = 1.f;
+    std::vector<std::vector<uint8_t>> images;
+    for (bool window : {false, true}) {
+      std::string error;
+      auto ctx = window ? createWindowContext(w, h, "mien test", false, error)
+                        : createOffscreenContext(w, h, error);
+      ASSERT_TRUE(ctx) << error;
+      Renderer r(*ctx, puppet.avatar());
+      DrawParams p;
+      p.pose = framingPose(puppet.avatar(), w, h, p.camera);
+      p.pose.rotation = glm::vec3(0.1f, 0.3f, 0.f);
+      p.weights = puppet.weights(au);
+      r.draw(p);
+      images.emplace_back(std::size_t(w * h * 3));
+      r.readRgb(images.back());
+    }
+    std::size_t off = 0;
+    double sum = 0;
+    for (std::size_t i = 0; i < images[0].size(); ++i) {
+      const int d = std::abs(int(images[0][i]) - int(images[1][i]));
+      sum += d;
+      off += d > 8;
+    }
+    std::printf("%s: window against offscreen: mean channel difference %.4f, %zu channels over 8\n",
+                path.c_str(), sum / double(images[0].size()), off);
+    EXPECT_LE(sum / double(images[0].size()), 1.0);
+    EXPECT_LE(off, images[0].size() / 200) << "channels more than 8 apart";
+    // Both drew the avatar (not two blank or unread frames): a tenth of the
+    // image differs from the background's colour at the corner.
+    for (const auto& im : images) {
+      std::size_t drawn = 0;
+      for (std::size_t i = 0; i < im.size(); i += 3) {
+        drawn += std::abs(int(im[i]) - int(im[0])) + std::abs(int(im[i + 1]) - int(im[1])) +
+                     std::abs(int(im[i + 2]) - int(im[2])) >
+                 24;
+      }
+      EXPECT_GT(drawn, std::size_t(w * h / 10));
+    }
   }
 }
 

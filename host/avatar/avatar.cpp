@@ -861,7 +861,9 @@ std::vector<uint8_t> withoutMeshoptFallbacks(const uint8_t* data, std::size_t si
     if (std::memcmp(data + 16, "JSON", 4) != 0 || jsonLength > size - 20) return {};
     json = data + 20;
   }
-  nlohmann::json j = nlohmann::json::parse(json, json + jsonLength, nullptr, false);
+  // As tinygltf parses (char pointers): one instantiation of the parser.
+  const char* text0 = reinterpret_cast<const char*>(json);
+  nlohmann::json j = nlohmann::json::parse(text0, text0 + jsonLength, nullptr, false);
   if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return {};
   bool changed = false;
   for (auto& b : j["buffers"]) {

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -74,12 +76,13 @@ TEST(Avatar, ShippedFilesAreSmallAndHaveTheRigTargets) {
 
 TEST(Avatar, HumanIsTexturedCandide) {
   const Avatar a = loadAvatar(kAvatarDir + "/human.glb");
-  ASSERT_EQ(a.primitives.size(), 1u);
+  ASSERT_EQ(a.primitives.size(), 2u);  // the face, and its eyelids
   const Primitive& p = a.primitives[0];
   EXPECT_EQ(p.positions.size(), 113u);  // Candide-3's vertices
   EXPECT_EQ(p.indices.size(), 184u * 3);
-  ASSERT_EQ(a.images.size(), 1u);
+  ASSERT_EQ(a.images.size(), 2u);
   EXPECT_EQ(p.texture, 0);
+  EXPECT_EQ(a.primitives[1].texture, 1);
   EXPECT_GT(a.images[0].width, 32);
   ASSERT_EQ(p.uvs.size(), p.positions.size());
   for (const auto& uv : p.uvs) {
@@ -94,6 +97,40 @@ TEST(Avatar, HumanIsTexturedCandide) {
     (p.positions[i].x > 0 ? uLeft : uRight) += p.uvs[i].x;
   }
   EXPECT_GT(uLeft, uRight);
+}
+
+TEST(Avatar, HumanClosesItsEyesWithLidsNotByFoldingTheFace) {
+  // The face's own eye-closing targets are empty; each lid's closing target
+  // moves only its own eye's lid, downwards, and the lid has no area at rest.
+  const Avatar a = loadAvatar(kAvatarDir + "/human.glb");
+  ASSERT_EQ(a.primitives.size(), 2u);
+  const Primitive& face = a.primitives[0];
+  const Primitive& lids = a.primitives[1];
+  for (const char* name : {"eyeCloseLeft", "eyeCloseRight"}) {
+    SCOPED_TRACE(name);
+    const auto it = std::find(a.targetNames.begin(), a.targetNames.end(), name);
+    ASSERT_NE(it, a.targetNames.end());
+    const std::size_t t = std::size_t(it - a.targetNames.begin());
+    for (const auto& d : face.targetPositions[t]) EXPECT_EQ(d, glm::vec3(0.f));
+    float down = 0.f;
+    for (std::size_t i = 0; i < lids.positions.size(); ++i) {
+      const glm::vec3 d = lids.targetPositions[t][i];
+      EXPECT_LE(d.y, 0.f);
+      // Only the side of the eye it closes (the person's left is +x).
+      if (d != glm::vec3(0.f)) {
+        EXPECT_EQ(lids.positions[i].x > 0.f, std::string(name) == "eyeCloseLeft");
+      }
+      down = std::min(down, d.y);
+    }
+    EXPECT_LT(down, -0.005f) << "a lid closes by more than 5 mm";
+  }
+  double area = 0;
+  for (std::size_t i = 0; i + 2 < lids.indices.size(); i += 3) {
+    const glm::vec3 pa = lids.positions[lids.indices[i]], pb = lids.positions[lids.indices[i + 1]],
+                    pc = lids.positions[lids.indices[i + 2]];
+    area += glm::length(glm::cross(pb - pa, pc - pa));
+  }
+  EXPECT_LT(area, 1e-9) << "the lids draw nothing at rest";
 }
 
 Avatar smallAvatar(const std::vector<std::string>& names) {

@@ -243,11 +243,13 @@ TEST(VrmAvatar, TexturesKeepTheirFilesSamplers) {
   EXPECT_GT(nearest, 0);
   EXPECT_GT(linear, 0);
   const avatar::Avatar h = avatar::loadAvatar(MIEN_SOURCE_DIR "/config/avatars/human.glb");
-  ASSERT_EQ(h.images.size(), 1u);
-  EXPECT_EQ(h.images[0].minFilter, 9987);
-  EXPECT_EQ(h.images[0].magFilter, 9729);
-  EXPECT_EQ(h.images[0].wrapS, 33071);
-  EXPECT_EQ(h.images[0].wrapT, 33071);
+  ASSERT_EQ(h.images.size(), 2u);  // the face's, and the eyelids'
+  for (const auto& im : h.images) {
+    EXPECT_EQ(im.minFilter, 9987);
+    EXPECT_EQ(im.magFilter, 9729);
+    EXPECT_EQ(im.wrapS, 33071);
+    EXPECT_EQ(im.wrapT, 33071);
+  }
 }
 
 // A one-triangle glTF with one morph target and `extensions` as given.

@@ -51,7 +51,7 @@ constexpr std::array<Eye, 2> kEyes = {{
 // its bottom edge, when closed, this far below the lower lid, and it reaches
 // this far past each corner; it floats this far in front of the face.
 constexpr float kLidAbove = 0.045f, kLidBelow = 0.03f, kLidPastCorner = 0.04f;
-constexpr float kLidLift = 0.005f;
+constexpr float kLidLift = 0.015f;
 // The closed eye's lash line, this far from the upper lid margin towards the
 // lower one.
 constexpr float kLashLine = 0.7f;

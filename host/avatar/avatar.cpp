@@ -807,14 +807,24 @@ void readVrm(Loader& l) {
 
 // glTF extensions a file may require that the loader cannot read: named in
 // one line instead of tinygltf's complaint about what they left out.
+// A binary glTF (.glb, .vrm) starts with "glTF".
+bool isBinaryGltf(const uint8_t* data, std::size_t size) {
+  return size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+}
+
+// The file's JSON: all of a text glTF, or a binary one's first chunk (its
+// length as the file says, little-endian hosts; cut at the file's end).
+std::string_view jsonText(const uint8_t* data, std::size_t size) {
+  const char* text = reinterpret_cast<const char*>(data);
+  if (!isBinaryGltf(data, size)) return {text, size};
+  if (size < 20) return {};
+  uint32_t len = 0;
+  std::memcpy(&len, data + 12, 4);
+  return {text + 20, std::min<std::size_t>(len, size - 20)};
+}
+
 void refuseUnsupportedExtensions(const uint8_t* data, std::size_t size, std::string_view source) {
-  std::string_view text(reinterpret_cast<const char*>(data), size);
-  if (size >= 20 && std::memcmp(data, "glTF", 4) == 0) {
-    uint32_t len = 0;
-    std::memcpy(&len, data + 12, 4);  // the JSON chunk's length (little-endian hosts)
-    text = std::string_view(reinterpret_cast<const char*>(data) + 20,
-                            std::min<std::size_t>(len, size - 20));
-  }
+  const std::string_view text = jsonText(data, size);
   const auto at = text.find("\"extensionsRequired\"");
   if (at == std::string_view::npos) return;
   const auto end = text.find(']', at);
@@ -852,18 +862,18 @@ bool loadImage(tinygltf::Image* image, const int index, std::string* err, std::s
 // (decodeMeshopt gives it its bytes). Other files are returned unchanged
 // (empty).
 std::vector<uint8_t> withoutMeshoptFallbacks(const uint8_t* data, std::size_t size) {
-  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-  uint32_t jsonLength = uint32_t(std::min<std::size_t>(size, UINT32_MAX));
-  const uint8_t* json = data;
+  const bool binary = isBinaryGltf(data, size);
+  const std::string_view json = jsonText(data, size);
+  // Only a file that names the extension is parsed here (tinygltf parses
+  // every file anyway).
+  if (json.find("EXT_meshopt_compression") == std::string_view::npos) return {};
   if (binary) {
-    if (size < 20) return {};
-    std::memcpy(&jsonLength, data + 12, 4);
-    if (std::memcmp(data + 16, "JSON", 4) != 0 || jsonLength > size - 20) return {};
-    json = data + 20;
+    uint32_t declared = 0;  // a chunk longer than the file is tinygltf's to refuse
+    std::memcpy(&declared, data + 12, 4);
+    if (std::memcmp(data + 16, "JSON", 4) != 0 || declared != json.size()) return {};
   }
   // As tinygltf parses (char pointers): one instantiation of the parser.
-  const char* text0 = reinterpret_cast<const char*>(json);
-  nlohmann::json j = nlohmann::json::parse(text0, text0 + jsonLength, nullptr, false);
+  nlohmann::json j = nlohmann::json::parse(json.data(), json.data() + json.size(), nullptr, false);
   if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return {};
   bool changed = false;
   for (auto& b : j["buffers"]) {
@@ -879,7 +889,7 @@ std::vector<uint8_t> withoutMeshoptFallbacks(const uint8_t* data, std::size_t si
   if (!binary) return std::vector<uint8_t>(text.begin(), text.end());
   while (text.size() % 4 != 0) text += ' ';
   std::vector<uint8_t> out(data, data + 12);
-  const std::size_t rest = 20 + std::size_t(jsonLength);
+  const std::size_t rest = 20 + json.size();
   const std::size_t binStart = std::min(size, (rest + 3) / 4 * 4);
   const uint32_t newJson = uint32_t(text.size());
   const uint8_t* jl = reinterpret_cast<const uint8_t*>(&newJson);
@@ -1049,7 +1059,7 @@ Avatar loadAvatarFromMemory(const uint8_t* data, std::size_t size, std::string_v
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  if (size >= 4 && std::memcmp(data, "glTF", 4) == 0) {
+  if (isBinaryGltf(data, size)) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), "");
   } else {
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),

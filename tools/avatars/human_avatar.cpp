@@ -37,16 +37,20 @@ glm::vec3 toGlm(const fit::Vec3f& v) {
 // vertices AUV6 moves), in order from the outer corner to the inner one, and
 // the landmarks of its lid margins in the same order.
 struct Eye {
-  Au closes;                  // LEC: the person's left eye (x > 0, the image's right)
+  rig::Target closing;        // EyeCloseLeft: the person's left eye (x > 0, the image's right)
   std::array<int, 5> upper;   // outer corner, upper lid outer / middle / inner, inner corner
   std::array<int, 3> lower;   // lower lid outer / middle / inner
   std::array<int, 6> margin;  // landmarks: outer corner, upper outer, upper inner,
                               // inner corner, lower inner, lower outer
 };
 constexpr std::array<Eye, 2> kEyes = {{
-    {Au::LEC, {20, 97, 21, 105, 23}, {99, 22, 107}, {45, 44, 43, 42, 47, 46}},
-    {Au::REC, {53, 98, 54, 106, 56}, {100, 55, 108}, {36, 37, 38, 39, 40, 41}},
+    {rig::Target::EyeCloseLeft, {20, 97, 21, 105, 23}, {99, 22, 107}, {45, 44, 43, 42, 47, 46}},
+    {rig::Target::EyeCloseRight, {53, 98, 54, 106, 56}, {100, 55, 108}, {36, 37, 38, 39, 40, 41}},
 }};
+// The AU that closes an eye (LEC, REC).
+constexpr Au closingAu(const Eye& eye) {
+  return rig::kTargetDrives[rig::index(eye.closing)].au;
+}
 // The lid (Candide units): its top edge lies this far above the upper lid,
 // its bottom edge, when closed, this far below the lower lid, and it reaches
 // this far past each corner; it floats this far in front of the face.
@@ -97,7 +101,7 @@ void paintClosedEye(cv::Mat& img, const std::array<cv::Point2f, 6>& margin) {
   for (const auto& m : margin) poly.emplace_back(int(std::lround(m.x)), int(std::lround(m.y)));
   cv::Mat mask = cv::Mat::zeros(img.size(), CV_8U);
   cv::fillConvexPoly(mask, poly, 255);
-  // Past the margins by two texels: the lashes and the corners' white.
+  // Past the margins by three texels: the lashes and the corners' white.
   cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
   auto median3 = [&](int x, int y0, int step) {
     std::array<cv::Vec3b, 3> v;
@@ -222,9 +226,9 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
 
   // Each eye's lid at rest (top edge) and closed (bottom edge), on the face.
   struct Lid {
-    std::array<glm::vec2, 5> top, bottom;  // neutral x, y (Candide units)
-    cv::Rect box;                          // its texels, in the crop
-    cv::Point atlas;                       // where the closed-eye copy of box is
+    std::array<SurfacePoint, 5> top, bottom;  // on the neutral face
+    cv::Rect box;                             // its texels, in the crop
+    cv::Point atlas;                          // where the closed-eye copy of box is
   };
   std::array<Lid, 2> lids;
   int stripHeight = 0, stripX = 0;
@@ -233,23 +237,21 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
     Lid& lid = lids[e];
     const float outward =
         neutral[std::size_t(eye.upper[0])].x > neutral[std::size_t(eye.upper[4])].x ? 1.f : -1.f;
+    glm::vec2 lo(1e9f), hi(-1e9f);
     for (std::size_t k = 0; k < 5; ++k) {
       const glm::vec2 u(neutral[std::size_t(eye.upper[k])]);
       if (k == 0 || k == 4) {
         const glm::vec2 c = u + glm::vec2((k == 0 ? outward : -outward) * kLidPastCorner, 0.f);
-        lid.top[k] = lid.bottom[k] = c;
+        lid.top[k] = lid.bottom[k] = surfacePoint(model, neutral, c);
       } else {
-        lid.top[k] = u + glm::vec2(0.f, kLidAbove);
-        lid.bottom[k] =
-            glm::vec2(neutral[std::size_t(eye.lower[k - 1])]) - glm::vec2(0.f, kLidBelow);
+        lid.top[k] = surfacePoint(model, neutral, u + glm::vec2(0.f, kLidAbove));
+        lid.bottom[k] = surfacePoint(
+            model, neutral,
+            glm::vec2(neutral[std::size_t(eye.lower[k - 1])]) - glm::vec2(0.f, kLidBelow));
       }
-    }
-    glm::vec2 lo(1e9f), hi(-1e9f);
-    for (const auto& row : {lid.top, lid.bottom}) {
-      for (const glm::vec2 q : row) {
-        const glm::vec2 t = at(surfacePoint(model, neutral, q), texels);
-        lo = glm::min(lo, t);
-        hi = glm::max(hi, t);
+      for (const SurfacePoint& q : {lid.top[k], lid.bottom[k]}) {
+        lo = glm::min(lo, at(q, texels));
+        hi = glm::max(hi, at(q, texels));
       }
     }
     const int bx0 = std::max(0, int(std::floor(lo.x)) - 2),
@@ -309,7 +311,7 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
   for (std::size_t t = 0; t < rig::kTargetCount; ++t) {
     const rig::TargetDrive d = rig::kTargetDrives[t];
     std::vector<glm::vec3> delta(n);
-    const bool closesAnEye = d.au == Au::LEC || d.au == Au::REC;
+    const bool closesAnEye = d.au == closingAu(kEyes[0]) || d.au == closingAu(kEyes[1]);
     for (std::size_t i = 0; i < n; ++i) {
       delta[i] =
           closesAnEye ? glm::vec3(0.f) : d.sign * kMetresPerUnit * toGlm(basis.au[index(d.au)][i]);
@@ -339,14 +341,13 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
   lidPrim.targetPositions.resize(rig::kTargetCount);
   for (std::size_t e = 0; e < kEyes.size(); ++e) {
     const Lid& lid = lids[e];
-    std::size_t closing = 0;
-    while (rig::kTargetDrives[closing].au != kEyes[e].closes) ++closing;
+    const std::size_t closing = rig::index(kEyes[e].closing);
     const uint32_t first = uint32_t(lidPrim.positions.size());
     // Vertices: the five top points, then the three inner bottom ones.
     for (int row = 0; row < 2; ++row) {
       for (std::size_t k = row == 0 ? 0 : 1; k < (row == 0 ? 5u : 4u); ++k) {
-        const SurfacePoint top = surfacePoint(model, neutral, lid.top[k]);
-        const SurfacePoint bottom = surfacePoint(model, neutral, lid.bottom[k]);
+        const SurfacePoint& top = lid.top[k];
+        const SurfacePoint& bottom = lid.bottom[k];
         const glm::vec3 rest = at(top, neutral) + glm::vec3(0.f, 0.f, kLidLift);
         const glm::vec3 closed = at(bottom, neutral) + glm::vec3(0.f, 0.f, kLidLift);
         lidPrim.positions.push_back(rest * kMetresPerUnit);

@@ -60,15 +60,15 @@ FACE_MIN = 0.95
 # The direct-fit reference on this machine (Mesa 22.3.6 llvmpipe): mean AU
 # error over moved AUs, over all AUs, and each contrast (see CONTRASTS).
 BASELINE = {
-    "asym_smile": (0.300, 0.184, {"LCV-RCV": 0.30, "RCV-LCV": 0.14}),
-    "brow_frown": (0.178, 0.122, {"LBI+RBI": 0.29}),
-    "demo": (0.161, 0.145, {}),
-    "eyes": (0.331, 0.179, {"LEC": 0.13, "REC": 0.12}),
-    "frown": (0.475, 0.193, {"LCV+RCV": 0.47}),
-    "mouth_open": (0.090, 0.109, {"CJV": 0.58}),
-    "pout": (0.342, 0.155, {"DCH": 0.38}),
-    "smile": (0.127, 0.110, {"LCV+RCV": 0.67}),
-    "stretch": (0.642, 0.154, {"DCH": 0.06}),
+    "asym_smile": (0.248, 0.155, {"LCV-RCV": 0.33, "RCV-LCV": 0.28}),
+    "brow_frown": (0.179, 0.103, {"LBI+RBI": 0.29}),
+    "demo": (0.144, 0.123, {}),
+    "eyes": (0.170, 0.131, {"LEC": 0.54, "REC": 0.51}),
+    "frown": (0.275, 0.159, {"LCV+RCV": 0.56}),
+    "mouth_open": (0.061, 0.085, {"CJV": 0.59}),
+    "pout": (0.426, 0.137, {"DCH": 0.31}),
+    "smile": (0.090, 0.098, {"LCV+RCV": 0.70}),
+    "stretch": (0.578, 0.129, {"DCH": 0.10}),
 }
 
 # Per script: (AU combination, direction, ground-truth state predicate). The

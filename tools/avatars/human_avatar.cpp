@@ -60,6 +60,15 @@ constexpr float kLidLift = 0.015f;
 // lower one.
 constexpr float kLashLine = 0.7f;
 
+// Her mouth at rest. The photo smiles with parted lips and teeth; the fit's
+// AUs take back only part of it (its lip vertices land off her lips), so the
+// neutral mesh still smiled. The lip vertices read the texture at her lip
+// landmarks themselves, and the teeth between her inner lips are painted as
+// the dark inside of a mouth: Candide's closed lips squeeze it to the line
+// between them at rest, an open jaw shows it.
+constexpr int kFirstMouthLandmark = 48;  // dlib 48-59 outer lip contour, 60-67 inner
+constexpr double kMouthDark = 0.4;       // the inside: her lips' mean colour times this
+
 // A point of the fitted face at rest (x, y of the neutral mesh, which faces
 // the camera): its barycentric weights in the triangle that holds it, or in
 // the nearest vertex when none does.
@@ -148,6 +157,38 @@ void paintClosedEye(cv::Mat& img, const std::array<cv::Point2f, 6>& margin) {
   cv::polylines(img, lash, false, dark, 1, cv::LINE_AA, kShift);
 }
 
+// The inside of the mouth, in place: the inner lip contour (landmarks
+// 60-67, and a texel past it: the teeth's edge) filled with the dark of a
+// mouth, feathered over a texel.
+void paintMouthInside(cv::Mat& img, const std::array<cv::Point2f, 20>& mouth) {
+  auto polygon = [&](std::size_t from, std::size_t to) {
+    std::vector<cv::Point> poly;
+    for (std::size_t i = from; i < to; ++i) {
+      poly.emplace_back(int(std::lround(mouth[i].x)), int(std::lround(mouth[i].y)));
+    }
+    cv::Mat mask = cv::Mat::zeros(img.size(), CV_8U);
+    cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, 255);
+    return mask;
+  };
+  cv::Mat inside = polygon(12, 20);
+  cv::dilate(inside, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat lips = polygon(0, 12);
+  lips.setTo(0, inside);
+  const cv::Scalar dark = cv::mean(img, lips) * kMouthDark;
+  cv::Mat alpha;
+  inside.convertTo(alpha, CV_32F, 1.0 / 255);
+  cv::GaussianBlur(alpha, alpha, cv::Size(5, 5), 1.0);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const float a = alpha.at<float>(y, x);
+      cv::Vec3b& px = img.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) {
+        px[c] = cv::saturate_cast<uint8_t>((1.f - a) * float(px[c]) + a * float(dark[c]));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& photoPath,
@@ -203,6 +244,14 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
     lo = glm::min(lo, px[i]);
     hi = glm::max(hi, px[i]);
   }
+  // The lip vertices read her lips where the landmarks found them.
+  for (const auto& m : landmarkMap) {
+    if (m.landmark < kFirstMouthLandmark) continue;
+    const glm::vec2 at(lm[std::size_t(m.landmark)].x, lm[std::size_t(m.landmark)].y);
+    report.lipShiftPx =
+        std::max(report.lipShiftPx, double(glm::length(at - px[std::size_t(m.vertex)])));
+    px[std::size_t(m.vertex)] = at;
+  }
   const glm::vec2 margin = (hi - lo) * kTextureMargin;
   const int x0 = std::max(0, int(std::floor(lo.x - margin.x)));
   const int y0 = std::max(0, int(std::floor(lo.y - margin.y)));
@@ -214,13 +263,20 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
   cv::resize(photo(cv::Rect(x0, y0, x1 - x0, y1 - y0)), crop, cv::Size(), scale, scale,
              cv::INTER_AREA);
 
-  // The face's texture is the photo cropped; the lids' a closed-eye copy of
-  // each eye's neighbourhood in it. Texel t of the crop is at photo pixel
-  // x0 + t / scale.
+  // The face's texture is the photo cropped, the inside of her mouth
+  // painted; the lids' a closed-eye copy of each eye's neighbourhood in it.
+  // Texel t of the crop is at photo pixel x0 + t / scale.
   auto texel = [&](glm::vec2 photoPx) {
     return glm::vec2((photoPx.x + 0.5f - float(x0)) * float(crop.cols) / float(x1 - x0),
                      (photoPx.y + 0.5f - float(y0)) * float(crop.rows) / float(y1 - y0));
   };
+  std::array<cv::Point2f, 20> mouth;
+  for (std::size_t k = 0; k < mouth.size(); ++k) {
+    const auto& l = lm[kFirstMouthLandmark + k];
+    const glm::vec2 t = texel({l.x, l.y}) - glm::vec2(0.5f);
+    mouth[k] = {t.x, t.y};
+  }
+  paintMouthInside(crop, mouth);
   std::vector<glm::vec2> texels(n);
   for (std::size_t i = 0; i < n; ++i) texels[i] = texel(px[i]);
 

@@ -12,6 +12,7 @@ namespace mien::tools {
 
 struct HumanAvatarReport {
   double rmsErrorPx = 0;
+  double lipShiftPx = 0;  // the farthest a lip vertex's fitted place was from its landmark
   int textureWidth = 0, textureHeight = 0;
 };
 

@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
     if (only.empty() || only == "human") {
       mien::tools::HumanAvatarReport r;
       const auto human = mien::tools::makeHumanAvatar(config, photo, r);
-      std::printf("human: fit RMS %.2f px, texture %dx%d\n", r.rmsErrorPx, r.textureWidth,
-                  r.textureHeight);
+      std::printf("human: fit RMS %.2f px, lips moved up to %.2f px, texture %dx%d\n", r.rmsErrorPx,
+                  r.lipShiftPx, r.textureWidth, r.textureHeight);
       save(human, "human");
     }
     if (only.empty() || only == "cartoon") save(mien::tools::makeCartoonAvatar(), "cartoon");

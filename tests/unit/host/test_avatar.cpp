@@ -133,6 +133,28 @@ TEST(Avatar, HumanClosesItsEyesWithLidsNotByFoldingTheFace) {
   EXPECT_LT(area, 1e-9) << "the lids draw nothing at rest";
 }
 
+TEST(Avatar, HumanShowsNoTeethBetweenItsLips) {
+  // The photo smiles with parted lips; the avatar paints the teeth between
+  // them as the dark inside of a mouth (tools/avatars/human_avatar.cpp), so
+  // the lips close at rest onto a dark line, not a row of teeth. Candide-3's
+  // lip middles (config/candide3_landmarks.txt): outer upper 7, inner upper
+  // 87, inner lower 40, outer lower 8.
+  const Avatar a = loadAvatar(kAvatarDir + "/human.glb");
+  const Primitive& p = a.primitives[0];
+  const Image& im = a.images[std::size_t(p.texture)];
+  ASSERT_EQ(im.rgba.size(), std::size_t(im.width) * std::size_t(im.height) * 4);
+  auto luma = [&](glm::vec2 uv) {
+    const int x = std::clamp(int(uv.x * float(im.width)), 0, im.width - 1);
+    const int y = std::clamp(int(uv.y * float(im.height)), 0, im.height - 1);
+    const uint8_t* px = &im.rgba[(std::size_t(y) * std::size_t(im.width) + std::size_t(x)) * 4];
+    return 0.299 * px[0] + 0.587 * px[1] + 0.114 * px[2];
+  };
+  const glm::vec2 inside = 0.5f * (p.uvs[87] + p.uvs[40]);
+  const double lips =
+      0.5 * (luma(0.5f * (p.uvs[7] + p.uvs[87])) + luma(0.5f * (p.uvs[40] + p.uvs[8])));
+  EXPECT_LT(luma(inside), 0.6 * lips) << "between the lips is darker than the lips";
+}
+
 Avatar smallAvatar(const std::vector<std::string>& names) {
   Avatar a;
   a.name = "tri";

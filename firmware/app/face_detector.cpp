@@ -39,15 +39,10 @@ CascadeDetector::CascadeDetector(const std::string& cascadePath, int detectWidth
 
 CascadeDetector::~CascadeDetector() = default;
 
-std::optional<reference::FaceBox> CascadeDetector::detect(const GreyView& frame,
-                                                          float expectedWidth) {
-  if (frame.empty() || frame.width < 24 || frame.height < 24) return std::nullopt;
+std::optional<reference::FaceBox> CascadeDetector::search(const GreyView& frame, double scale,
+                                                          int minNeighbours) {
   const cv::Mat full(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.data),
                      size_t(frame.stride));
-  double scale = frame.width > detectWidth_ ? double(detectWidth_) / frame.width : 1.0;
-  if (expectedWidth > 0) {
-    scale = std::min(scale, 2.0 * cascade_->getOriginalWindowSize().width / expectedWidth);
-  }
   cv::Mat small;
   if (scale < 1.0) {
     cv::resize(full, small, cv::Size(), scale, scale, cv::INTER_AREA);
@@ -58,7 +53,7 @@ std::optional<reference::FaceBox> CascadeDetector::detect(const GreyView& frame,
   cv::equalizeHist(small, eq);
   std::vector<cv::Rect> faces;
   // The cascade's own window is the smallest face it can see.
-  cascade_->detectMultiScale(eq, faces, 1.1, 3, 0, cascade_->getOriginalWindowSize());
+  cascade_->detectMultiScale(eq, faces, 1.1, minNeighbours, 0, cascade_->getOriginalWindowSize());
   if (faces.empty()) return std::nullopt;
   const cv::Rect* best = &faces[0];
   for (const auto& f : faces) {
@@ -66,6 +61,20 @@ std::optional<reference::FaceBox> CascadeDetector::detect(const GreyView& frame,
   }
   return reference::FaceBox{float(best->x / scale), float(best->y / scale),
                             float(best->width / scale), float(best->height / scale)};
+}
+
+std::optional<reference::FaceBox> CascadeDetector::detect(const GreyView& frame,
+                                                          float expectedWidth) {
+  if (frame.empty() || frame.width < 24 || frame.height < 24) return std::nullopt;
+  const double fullScale = frame.width > detectWidth_ ? double(detectWidth_) / frame.width : 1.0;
+  if (expectedWidth <= 0) return search(frame, fullScale, kNeighbours);
+  const double window = cascade_->getOriginalWindowSize().width;
+  if (auto box =
+          search(frame, std::min(fullScale, kCheckWindows * window / expectedWidth), kNeighbours)) {
+    return box;
+  }
+  return search(frame, std::min(fullScale, kSecondLookWindows * window / expectedWidth),
+                kSecondLookNeighbours);
 }
 
 }  // namespace mien

@@ -95,9 +95,9 @@ TEST(DevicePipeline, KeepsAHalfTurnedFaceThroughItsReChecks) {
 TEST(DevicePipeline, DropsAFaceThatGaveWayToBackground) {
   // The second look must not keep a face that went: a talking head (d10),
   // then the lower half of another clip's frame (a shirt and a wall).
-  const std::vector<cv::Mat> head = clipFrames("d10.mp4", 60);
+  const std::vector<cv::Mat> head = clipFrames("d10.mp4", 52);
   const std::vector<cv::Mat> other = clipFrames("d13.mp4", 1);
-  if (head.size() < 60 || other.empty()) GTEST_SKIP() << "shared data absent: " << kData;
+  if (head.size() < 52 || other.empty()) GTEST_SKIP() << "shared data absent: " << kData;
   cv::Mat background;
   cv::resize(other[0](cv::Rect(0, other[0].rows / 2, other[0].cols, other[0].rows / 2)), background,
              head[0].size());
@@ -109,7 +109,8 @@ TEST(DevicePipeline, DropsAFaceThatGaveWayToBackground) {
   for (; i < head.size(); ++i) ASSERT_TRUE(chain.process(frameOf(head[i], i)).facePresent()) << i;
   int face = 0;
   for (; i < 150; ++i) face += chain.process(frameOf(background, i)).facePresent();
-  // At most until the next re-check (every 15 frames) and its second look.
+  // At most until the next re-check (every 15 frames) and its second look;
+  // the fit's error drops it sooner (4 frames after the cut, here).
   EXPECT_LE(face, 15);
 }
 

@@ -177,6 +177,23 @@ def main():
                " | ".join(f"**{100 * np.mean(means[v]):.1f}**" for v in VARIANTS + ["mp"]) + " |")
     out.append(f"\nStates not valid (counted as neutral), over all state cells above: " +
                ", ".join(f"{VARIANT_NAMES[v]} {invalid[v]}" for v in VARIANTS) + ".\n")
+    # The personal stage's asymmetry is a rule with one threshold, chosen on
+    # these people; chosen for each person from the others alone instead:
+    import asymmetry_rule as ar
+    rows = ar.labelled_tilts(a.data, a.build)
+    if rows:
+        ppl = np.array([r[0] for r in rows])
+        ya = np.array([r[1] for r in rows])
+        ta = np.array([r[2] for r in rows])
+        pred = np.zeros(len(rows), int)
+        for p in sorted(set(ppl)):
+            pred[ppl == p] = ar.rule(ta[ppl == p], ar.choose(ya[ppl != p], ta[ppl != p]))
+        b, rec = ar.balanced(ya, pred)
+        out.append(f"The personal stage's asymmetry is a rule on the mouth corners' tilt against the person's "
+                   f"neutral tilt (tools/states/asymmetry_rule.py), whose one threshold "
+                   f"({ar.choose(ya, ta):.3f} D) is chosen on these people: the smallest at which at most "
+                   f"{100 * ar.MAX_FALSE_ALARMS:.0f} % of level mouths read askew. Chosen for each person from "
+                   f"the other people alone, it gives {b:.1f} % (-1: {100 * rec[0]:.0f} +1: {100 * rec[2]:.0f}).\n")
 
     # ---- rare classes: recall and false alarms -----------------------------
     out.append("## Frowns and corners down: recall and false alarms\n")

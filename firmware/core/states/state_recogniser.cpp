@@ -318,6 +318,21 @@ StateOutput StateRecogniser::processPersonal(const GreyView& frame, const Landma
                                                        : Classifier::Asymmetry;
     const FusedClassifier& fc = pm.fused[size_t(c)];
     std::array<ProbQ, 3>& probs = out.probs[size_t(s)];
+    if (id == StateId::Asymmetry && options_.asymmetryTiltQ8 > 0) {
+      // Too few askew mouths were labelled (29 frames of 3 people) to train a
+      // fused score; the corners' tilt against the person's own is the rule.
+      // Its answer is a rule's, not a probability: half for the class it
+      // chose, a quarter for each other, never sure enough to steer the fit
+      // (on the clips, steering the corners by it gave the state-aware fit
+      // more wrong expressions: 36.9 -> 40.2 % of the labelled frames).
+      const int32_t tilt = x[size_t(kFusionRelativeOffset + int(Geo::CornerTilt))];
+      const int32_t t = options_.asymmetryTiltQ8;
+      const int cls = tilt > t ? 2 : tilt < -t ? 0 : 1;
+      probs.fill(ProbQ(0.25));
+      probs[size_t(cls)] = ProbQ(0.5);
+      setState(id, cls, out);
+      continue;
+    }
     const std::span<ProbQ> p(probs.data(), size_t(fc.classCount));
     fc.probabilities(id == StateId::EyeClosedLeft ? xLeft : x, p);
     // No transition prior: the person's neutral face already steadies the

@@ -53,6 +53,12 @@ struct StateOptions {
   // (noFace()), the person's neutral face is forgotten; a shorter absence
   // (a look away, a missed detection) keeps it. 2 s at 30 fps.
   int forgetPersonFrames = 60;
+  // StateMode::Personal: the mouth is askew when its corners' tilt (Geo::
+  // CornerTilt, D units) differs from the person's neutral tilt by more than
+  // this, Q7_8 raw: 11 = 0.043 D, the smallest tilt at which no more than
+  // 5 % of the labelled clips' level mouths read askew (docs/state-model.md,
+  // "Asymmetry"). 0: the asymmetry SVM's own evidence, as C1 reads it.
+  int16_t asymmetryTiltQ8 = 11;
 };
 
 // The seven states, in FaceStates order; bit i of the masks below.

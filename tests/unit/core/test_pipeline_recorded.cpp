@@ -245,7 +245,7 @@ TEST(PipelineRecorded, AstronautScriptHashesTheSameEverywhere) {
     EXPECT_GT(s.detectorRuns, 6u);
     EXPECT_GT(s.refused, 0);
   }
-  EXPECT_EQ(h.value, 0x1e8a3f42481525eaull) << std::hex << "got 0x" << h.value;
+  EXPECT_EQ(h.value, 0x434081e36663636dull) << std::hex << "got 0x" << h.value;
 }
 
 }  // namespace

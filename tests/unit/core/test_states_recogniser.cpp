@@ -244,6 +244,37 @@ TEST(StatesRecogniser, PersonalStageLearnsThePersonsOwnOpenEye) {
   EXPECT_TRUE(rec.process(img.view(), open).states.eyeClosedRight);
 }
 
+TEST(StatesRecogniser, PersonalStageReadsAskewCornersAgainstThePersonsOwnTilt) {
+  // The person's resting mouth is a little tilted (one corner 0.03 D higher
+  // than the other, under the 0.043 D threshold): calibrated on it, it reads
+  // level; a corner raised 0.05 D further reads askew, to that corner's side
+  // (CornerTilt > 0: the person's left corner higher); lowered, to the other.
+  const Pose pose{240, 200, 70, 0.0};
+  const Image img = render(pose, 480, 480);
+  auto withCorners = [&](double left, double right) {
+    std::array<P, kLandmarks> f = canonicalFace();
+    f[54].y -= left;  // face-frame b grows downwards: raising is -b
+    f[48].y -= right;
+    return landmarksAt(pose, f);
+  };
+  StateRecogniser rec(personModel(), StateOptions{StateMode::Personal});
+  const Landmarks68 rest = withCorners(0.03, 0.0);
+  rec.calibrateNeutral(5);
+  for (int t = 0; t < 5; ++t) rec.process(img.view(), rest);
+  EXPECT_EQ(rec.process(img.view(), rest).states.asymmetry, Tristate::Neutral);
+  const StateOutput up = rec.process(img.view(), withCorners(0.08, 0.0));
+  EXPECT_EQ(up.states.asymmetry, Tristate::Positive);
+  // A rule's answer, never sure enough to steer the fit.
+  EXPECT_EQ(up.probs[size_t(StateId::Asymmetry)][2], ProbQ(0.5));
+  EXPECT_EQ(up.sureMask(ProbQ(0.7)) & (1u << int(StateId::Asymmetry)), 0);
+  EXPECT_EQ(rec.process(img.view(), withCorners(-0.02, 0.0)).states.asymmetry, Tristate::Negative);
+  // The same faces against a stranger's level neutral read askew at rest.
+  StateOptions fused{StateMode::Personal};
+  fused.asymmetryTiltQ8 = 0;  // 0: the SVM's evidence, here always level
+  StateRecogniser svm(personModel(), fused);
+  EXPECT_EQ(svm.process(img.view(), withCorners(0.08, 0.0)).states.asymmetry, Tristate::Neutral);
+}
+
 TEST(StatesRecogniser, PersonalStageCalibratesOnRequest) {
   const Pose pose{240, 200, 70, 0.0};
   const Image img = render(pose, 480, 480);
@@ -449,7 +480,11 @@ TEST(StatesRecogniser, PersonalSequenceHashIsTheSameOnEveryArchitecture) {
       s.calibration = {int32_t(64 + next() % 64), int32_t(next() % (1 << 23)) - (1 << 22)};
     }
   }
-  StateRecogniser rec(model, StateOptions{StateMode::Personal});
+  // The fused score for every state, asymmetry's too (the default reads
+  // asymmetry by the corners' tilt, which PipelineRecorded's hash covers).
+  StateOptions options{StateMode::Personal};
+  options.asymmetryTiltQ8 = 0;
+  StateRecogniser rec(model, options);
   Fnv1a h;
   std::set<uint32_t> stateWords;
   for (int k = 0; k < 60; ++k) {

@@ -69,6 +69,23 @@ def balanced(y, pred):
     return 100 * float(np.mean(recalls)), recalls
 
 
+def leave_one_person_out(rows):
+    """The threshold chosen on every person, and for each person the one
+    chosen on the others alone applied to that person: (threshold on all,
+    the per-person thresholds, balanced accuracy %, recalls -1 / 0 / +1)."""
+    people = np.array([r[0] for r in rows])
+    y = np.array([r[1] for r in rows])
+    tilt = np.array([r[2] for r in rows])
+    pred = np.zeros(len(rows), int)
+    chosen = []
+    for p in sorted(set(people)):
+        t = choose(y[people != p], tilt[people != p])
+        chosen.append(t)
+        pred[people == p] = rule(tilt[people == p], t)
+    ba, rec = balanced(y, pred)
+    return choose(y, tilt), chosen, ba, rec
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", default="../shared/data")
@@ -77,23 +94,13 @@ def main():
     rows = labelled_tilts(a.data, a.build)
     if not rows:
         sys.exit("asymmetry_rule.py: no held-out runs with labels (train.py --heldout)")
-    people = np.array([r[0] for r in rows])
     y = np.array([r[1] for r in rows])
-    tilt = np.array([r[2] for r in rows])
-    t_all = choose(y, tilt)
-    print(f"{len(rows)} labelled frames of {len(set(people))} people, askew {int(np.sum(y == -1))} / "
+    t_all, chosen, ba, rec = leave_one_person_out(rows)
+    print(f"{len(rows)} labelled frames of {len({r[0] for r in rows})} people, askew {int(np.sum(y == -1))} / "
           f"{int(np.sum(y == 1))} (-1 / +1)")
     print(f"threshold on every person: {t_all:.4f} D ({int(round(t_all * 256))} in Q7_8)")
-    pred = np.zeros(len(rows), int)
-    chosen = []
-    for p in sorted(set(people)):
-        t = choose(y[people != p], tilt[people != p])
-        chosen.append(t)
-        pred[people == p] = rule(tilt[people == p], t)
-    ba, rec = balanced(y, pred)
     print(f"leave one person out: thresholds {min(chosen):.4f}-{max(chosen):.4f} D, balanced accuracy "
           f"{ba:.1f} % (recall -1 {100 * rec[0]:.0f} %, level {100 * rec[1]:.1f} %, +1 {100 * rec[2]:.0f} %)")
-
 
 if __name__ == "__main__":
     main()

@@ -182,18 +182,12 @@ def main():
     import asymmetry_rule as ar
     rows = ar.labelled_tilts(a.data, a.build)
     if rows:
-        ppl = np.array([r[0] for r in rows])
-        ya = np.array([r[1] for r in rows])
-        ta = np.array([r[2] for r in rows])
-        pred = np.zeros(len(rows), int)
-        for p in sorted(set(ppl)):
-            pred[ppl == p] = ar.rule(ta[ppl == p], ar.choose(ya[ppl != p], ta[ppl != p]))
-        b, rec = ar.balanced(ya, pred)
+        t_all, _, b, rec = ar.leave_one_person_out(rows)
         out.append(f"The personal stage's asymmetry is a rule on the mouth corners' tilt against the person's "
-                   f"neutral tilt (tools/states/asymmetry_rule.py), whose one threshold "
-                   f"({ar.choose(ya, ta):.3f} D) is chosen on these people: the smallest at which at most "
-                   f"{100 * ar.MAX_FALSE_ALARMS:.0f} % of level mouths read askew. Chosen for each person from "
-                   f"the other people alone, it gives {b:.1f} % (-1: {100 * rec[0]:.0f} +1: {100 * rec[2]:.0f}).\n")
+                   f"neutral tilt (tools/states/asymmetry_rule.py), whose one threshold ({t_all:.3f} D) is chosen "
+                   f"on these people: the smallest at which at most {100 * ar.MAX_FALSE_ALARMS:.0f} % of level "
+                   f"mouths read askew. Chosen for each person from the other people alone, it gives {b:.1f} % "
+                   f"(-1: {100 * rec[0]:.0f} +1: {100 * rec[2]:.0f}).\n")
 
     # ---- rare classes: recall and false alarms -----------------------------
     out.append("## Frowns and corners down: recall and false alarms\n")

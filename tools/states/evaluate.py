@@ -188,6 +188,17 @@ def main():
                    f"on these people: the smallest at which at most {100 * ar.MAX_FALSE_ALARMS:.0f} % of level "
                    f"mouths read askew. Chosen for each person from the other people alone, it gives {b:.1f} % "
                    f"(-1: {100 * rec[0]:.0f} +1: {100 * rec[2]:.0f}).\n")
+    # Likewise its bar for corners down (tools/states/corners_down_rule.py).
+    import corners_down_rule as cd
+    rows = cd.labelled_probabilities(a.data, a.build)
+    if rows:
+        t_all, _, b, recall, alarms = cd.leave_one_person_out(rows)
+        out.append(f"The personal stage calls the corners down only when that is the most probable class and its "
+                   f"probability is above {t_all:.2f} (tools/states/corners_down_rule.py), the lowest at which at "
+                   f"most {100 * cd.MAX_FALSE_ALARMS:.0f} % of these people's neutral mouths read down. Chosen for "
+                   f"each person from the other people alone, the emotion's balanced accuracy is {b:.1f} %, with "
+                   f"{100 * recall:.1f} % of corners down found and {100 * alarms:.1f} % of neutral mouths called "
+                   f"down.\n")
 
     # ---- rare classes: recall and false alarms -----------------------------
     out.append("## Frowns and corners down: recall and false alarms\n")

@@ -338,7 +338,11 @@ StateOutput StateRecogniser::processPersonal(const GreyView& frame, const Landma
     // No transition prior: the person's neutral face already steadies the
     // decision, and on the clips the prior (P_h 0.6) lost a third of the
     // pouts (docs/state-model.md).
-    setState(id, argmaxState(p), out);
+    int cls = argmaxState(p);
+    if (id == StateId::MouthEmotion && cls == 0 && p[0] <= options_.cornersDownProbability) {
+      cls = 1;  // a weak "corners down" is a neutral mouth
+    }
+    setState(id, cls, out);
   }
   return out;
 }

@@ -59,6 +59,12 @@ struct StateOptions {
   // 5 % of the labelled clips' level mouths read askew (docs/state-model.md,
   // "Asymmetry"). 0: the asymmetry SVM's own evidence, as C1 reads it.
   int16_t asymmetryTiltQ8 = 11;
+  // StateMode::Personal: the mouth's corners are down only when that class
+  // is the most probable and its probability is above this; otherwise the
+  // mouth is neutral. 0.57: the lowest at which at most 5 % of the labelled
+  // clips' neutral mouths read corners down (docs/state-model.md, "Corners
+  // down"); 0: the most probable class, as for the other states.
+  ProbQ cornersDownProbability{0.57};
 };
 
 // The seven states, in FaceStates order; bit i of the masks below.

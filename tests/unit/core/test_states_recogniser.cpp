@@ -275,6 +275,34 @@ TEST(StatesRecogniser, PersonalStageReadsAskewCornersAgainstThePersonsOwnTilt) {
   EXPECT_EQ(svm.process(img.view(), withCorners(0.08, 0.0)).states.asymmetry, Tristate::Neutral);
 }
 
+TEST(StatesRecogniser, PersonalStageCallsWeakCornersDownNeutral) {
+  // The fused emotion score made to say corners down most, but weakly
+  // (normalised probability 0.52) or strongly (0.79). z = score / 16 here.
+  const Pose pose{240, 200, 70, 0.0};
+  const Image img = render(pose, 480, 480);
+  auto emotionSays = [](double zDown, double zNeutral, double zUp) {
+    StateModel m = personModel();
+    auto& scores = m.person.fused[size_t(Classifier::MouthEmotion)].scores;
+    scores[0].bias = int32_t(std::lround(zDown * 16));
+    scores[1].bias = int32_t(std::lround(zNeutral * 16));
+    scores[2].bias = int32_t(std::lround(zUp * 16));
+    return m;
+  };
+  auto emotion = [&](const StateModel& m, const StateOptions& o) {
+    StateRecogniser rec(m, o);
+    const StateOutput out = rec.process(img.view(), landmarksAt(pose));
+    EXPECT_TRUE(out.valid(StateId::MouthEmotion));
+    return out.states.mouthEmotion;
+  };
+  const StateOptions personal{StateMode::Personal};
+  StateOptions argmax = personal;
+  argmax.cornersDownProbability = ProbQ(0.0);
+  const StateModel weak = emotionSays(0.0, -0.6, -2.0), strong = emotionSays(2.0, -2.0, -2.0);
+  EXPECT_EQ(emotion(weak, personal), Tristate::Neutral);
+  EXPECT_EQ(emotion(weak, argmax), Tristate::Negative);
+  EXPECT_EQ(emotion(strong, personal), Tristate::Negative);
+}
+
 TEST(StatesRecogniser, PersonalStageCalibratesOnRequest) {
   const Pose pose{240, 200, 70, 0.0};
   const Image img = render(pose, 480, 480);

@@ -177,25 +177,23 @@ def main():
                " | ".join(f"**{100 * np.mean(means[v]):.1f}**" for v in VARIANTS + ["mp"]) + " |")
     out.append(f"\nStates not valid (counted as neutral), over all state cells above: " +
                ", ".join(f"{VARIANT_NAMES[v]} {invalid[v]}" for v in VARIANTS) + ".\n")
-    # The personal stage's asymmetry is a rule with one threshold, chosen on
-    # these people; chosen for each person from the others alone instead:
-    import asymmetry_rule as ar
-    rows = ar.labelled_tilts(a.data, a.build)
-    if rows:
-        t_all, _, b, rec = ar.leave_one_person_out(rows)
+    # The personal stage's two rules, each with one threshold chosen on these
+    # people; chosen for each person from the others alone instead:
+    import rules
+    tilts = rules.labelled_tilts(a.data, a.build)
+    if tilts:
+        t_all, _, b, rec = rules.asymmetry_lopo(tilts)
         out.append(f"The personal stage's asymmetry is a rule on the mouth corners' tilt against the person's "
-                   f"neutral tilt (tools/states/asymmetry_rule.py), whose one threshold ({t_all:.3f} D) is chosen "
-                   f"on these people: the smallest at which at most {100 * ar.MAX_FALSE_ALARMS:.0f} % of level "
-                   f"mouths read askew. Chosen for each person from the other people alone, it gives {b:.1f} % "
+                   f"neutral tilt (tools/states/rules.py), whose one threshold ({t_all:.3f} D) is chosen on these "
+                   f"people: the smallest at which at most {100 * rules.MAX_FALSE_ALARMS:.0f} % of level mouths "
+                   f"read askew. Chosen for each person from the other people alone, it gives {b:.1f} % "
                    f"(-1: {100 * rec[0]:.0f} +1: {100 * rec[2]:.0f}).\n")
-    # Likewise its bar for corners down (tools/states/corners_down_rule.py).
-    import corners_down_rule as cd
-    rows = cd.labelled_probabilities(a.data, a.build)
-    if rows:
-        t_all, _, b, recall, alarms = cd.leave_one_person_out(rows)
+    downs = rules.labelled_probabilities(a.data, a.build)
+    if downs:
+        t_all, _, b, recall, alarms = rules.corners_down_lopo(downs)
         out.append(f"The personal stage calls the corners down only when that is the most probable class and its "
-                   f"probability is above {t_all:.2f} (tools/states/corners_down_rule.py), the lowest at which at "
-                   f"most {100 * cd.MAX_FALSE_ALARMS:.0f} % of these people's neutral mouths read down. Chosen for "
+                   f"probability is above {t_all:.2f} (tools/states/rules.py), the lowest at which at most "
+                   f"{100 * rules.MAX_FALSE_ALARMS:.0f} % of these people's neutral mouths read down. Chosen for "
                    f"each person from the other people alone, the emotion's balanced accuracy is {b:.1f} %, with "
                    f"{100 * recall:.1f} % of corners down found and {100 * alarms:.1f} % of neutral mouths called "
                    f"down.\n")

@@ -221,3 +221,24 @@ def clip_training_labels(labels, name, spread, leave_out=()):
 def test_person(person, fraction=5):
     """Person-level split: a stable hash of the person's name."""
     return zlib.crc32(person.encode()) % fraction == 0
+
+
+def labelled_heldout(data, build, column, table):
+    """(person, label, row) of every labelled clip frame whose `column` label
+    is clear, with its row of BUILD/heldout/STEM/TABLE (train.py --heldout's
+    runs: person.csv or states.csv) where the run has the frame."""
+    out = []
+    rows_of = {}
+    for l in video_labels(data):
+        try:
+            y = int(l.get(column, ""))
+        except ValueError:
+            continue
+        stem = clip_stem(l["clip"])
+        if stem not in rows_of:
+            path = os.path.join(build, "heldout", stem, table)
+            rows_of[stem] = {int(r["frame"]): r for r in csv.DictReader(open(path))} if os.path.exists(path) else {}
+        r = rows_of[stem].get(int(l["frame"]))
+        if r is not None:
+            out.append((clip_person(l["clip"]), y, r))
+    return out

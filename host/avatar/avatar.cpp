@@ -805,8 +805,6 @@ void readVrm(Loader& l) {
   }
 }
 
-// glTF extensions a file may require that the loader cannot read: named in
-// one line instead of tinygltf's complaint about what they left out.
 // A binary glTF (.glb, .vrm) starts with "glTF".
 bool isBinaryGltf(const uint8_t* data, std::size_t size) {
   return size >= 4 && std::memcmp(data, "glTF", 4) == 0;
@@ -823,6 +821,8 @@ std::string_view jsonText(const uint8_t* data, std::size_t size) {
   return {text + 20, std::min<std::size_t>(len, size - 20)};
 }
 
+// glTF extensions a file may require that the loader cannot read: named in
+// one line instead of tinygltf's complaint about what they left out.
 void refuseUnsupportedExtensions(const uint8_t* data, std::size_t size, std::string_view source) {
   const std::string_view text = jsonText(data, size);
   const auto at = text.find("\"extensionsRequired\"");

@@ -270,12 +270,13 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
     return glm::vec2((photoPx.x + 0.5f - float(x0)) * float(crop.cols) / float(x1 - x0),
                      (photoPx.y + 0.5f - float(y0)) * float(crop.rows) / float(y1 - y0));
   };
+  // Landmark i in the crop's pixels (OpenCV's: centres at integers).
+  auto cropPixel = [&](std::size_t i) {
+    const glm::vec2 t = texel({lm[i].x, lm[i].y}) - glm::vec2(0.5f);
+    return cv::Point2f(t.x, t.y);
+  };
   std::array<cv::Point2f, 20> mouth;
-  for (std::size_t k = 0; k < mouth.size(); ++k) {
-    const auto& l = lm[kFirstMouthLandmark + k];
-    const glm::vec2 t = texel({l.x, l.y}) - glm::vec2(0.5f);
-    mouth[k] = {t.x, t.y};
-  }
+  for (std::size_t k = 0; k < mouth.size(); ++k) mouth[k] = cropPixel(kFirstMouthLandmark + k);
   paintMouthInside(crop, mouth);
   std::vector<glm::vec2> texels(n);
   for (std::size_t i = 0; i < n; ++i) texels[i] = texel(px[i]);
@@ -328,9 +329,7 @@ avatar::Avatar makeHumanAvatar(const std::string& configDir, const std::string& 
     cv::Mat copy = crop(lid.box).clone();
     std::array<cv::Point2f, 6> margin;
     for (std::size_t k = 0; k < 6; ++k) {
-      const auto& l = lm[std::size_t(kEyes[e].margin[k])];
-      const glm::vec2 t = texel({l.x, l.y}) - glm::vec2(0.5f) - glm::vec2(lid.box.x, lid.box.y);
-      margin[k] = {t.x, t.y};
+      margin[k] = cropPixel(std::size_t(kEyes[e].margin[k])) - cv::Point2f(lid.box.tl());
     }
     paintClosedEye(copy, margin);
     copy.copyTo(atlas(cv::Rect(lid.atlas, lid.box.size())));

@@ -46,12 +46,6 @@ TITLES = {"ecl": "eye closed, image left (person's right)", "ecr": "eye closed, 
 MEAN_OF = ["ecl", "ecr", "mo", "emo", "shp", "fr"]
 
 
-def read_states(path):
-    import csv
-    with open(path) as f:
-        return {int(r["frame"]): r for r in csv.DictReader(f)}
-
-
 def predicted(r, variant, col):
     """A variant's code for a label column, in label terms; None without a
     face; the neutral class where the state was not valid."""
@@ -122,7 +116,7 @@ def main():
         path = os.path.join(a.build, "heldout", stem, "states.csv")
         if not os.path.exists(path):
             sys.exit(f"evaluate.py: no held-out run {path} (train.py --heldout)")
-        runs[clip] = read_states(path)
+        runs[clip] = sd.rows_by_frame(path)
         info = dict(kv.split("=") for kv in open(os.path.join(os.path.dirname(path), "clip.txt")).read().split())
         fps[clip] = float(info["fps"]) or 30.0
     people = sorted({sd.clip_person(c) for c in runs})

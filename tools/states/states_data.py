@@ -223,6 +223,13 @@ def test_person(person, fraction=5):
     return zlib.crc32(person.encode()) % fraction == 0
 
 
+def rows_by_frame(path):
+    """The rows of a per-frame CSV of mien-states-features (states.csv,
+    person.csv), by frame number."""
+    with open(path) as f:
+        return {int(r["frame"]): r for r in csv.DictReader(f)}
+
+
 def labelled_heldout(data, build, column, table):
     """(person, label, row) of every labelled clip frame whose `column` label
     is clear, with its row of BUILD/heldout/STEM/TABLE (train.py --heldout's
@@ -237,7 +244,7 @@ def labelled_heldout(data, build, column, table):
         stem = clip_stem(l["clip"])
         if stem not in rows_of:
             path = os.path.join(build, "heldout", stem, table)
-            rows_of[stem] = {int(r["frame"]): r for r in csv.DictReader(open(path))} if os.path.exists(path) else {}
+            rows_of[stem] = rows_by_frame(path) if os.path.exists(path) else {}
         r = rows_of[stem].get(int(l["frame"]))
         if r is not None:
             out.append((clip_person(l["clip"]), y, r))

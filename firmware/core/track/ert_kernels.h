@@ -6,7 +6,9 @@
 // the leaf sums run over a million of them per frame and must vectorise.
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 
@@ -157,20 +159,132 @@ inline void addLeaf(int32_t* shapeRaw, const int16_t* leaf, int count, int shift
 inline void accumulateLeaf(int32_t* sum, const int16_t* leaf, int count) {
   for (int i = 0; i < count; ++i) sum[i] += int32_t(leaf[i]);
 }
-// The same for a count known when compiling (136: 68 landmarks), which
-// spares the vector loop its remainder and its trip-count checks.
-template <int kCount>
-inline void accumulateLeaf(int32_t* sum, const int16_t* leaf) {
-  for (int i = 0; i < kCount; ++i) sum[i] += int32_t(leaf[i]);
+// A run of n <= kMaxRunLeaves leaves of one shift, added into the shape at
+// once: shape += (sum of the raw leaves) << (24 - shift). The same integers
+// as accumulateLeaf of each and one addLeafSum, with the run's sums kept in
+// registers: eight 16-bit lanes a step and several steps of each leaf per
+// pass over the run, so one pointer load serves them all (on SSE2 the
+// int32 sums in memory cost twelve instructions per eight values per leaf,
+// here about five). Each raw value v splits exactly as
+// v = 256 * (v >> 8) + (v & 255), arithmetic shift; over the run the lanes
+// add
+//   lo = the sum of v modulo 2^16, and
+//   hi = the sum of (v >> 8), exact: |hi| <= 128 * 255 < 2^15,
+// then the sum of (v & 255) = (lo - 256 * hi) modulo 2^16, exact because it
+// lies in [0, 255 * 255], and the run's sum is 256 * hi + that. kCount: the
+// leaf length (136: 68 landmarks), a multiple of 8. The first pass over the
+// run prefetches the whole leaf kAhead entries on, while that entry is below
+// prefetchEnd (entries past n may be the next block's of the same run).
+inline constexpr int kMaxRunLeaves = 255;
+
+inline void prefetchBytes(const void* p, int bytes) {
+#if defined(__GNUC__)
+  const char* c = static_cast<const char*>(p);
+  for (int offset = 0; offset < bytes; offset += 64) __builtin_prefetch(c + offset);
+#else
+  (void)p;
+  (void)bytes;
+#endif
 }
-// Two leaves of the same shift at once: sum += a + b, the pair added in
-// 32 bits first (exact: |a + b| < 2^16), so each sum is loaded and stored
-// once for two leaves. The same integers as two accumulateLeaf calls
-// (integer addition is associative, wrapping included).
-template <int kCount>
-inline void accumulateLeafPair(int32_t* sum, const int16_t* a, const int16_t* b) {
-  for (int i = 0; i < kCount; ++i) sum[i] += int32_t(a[i]) + int32_t(b[i]);
+
+namespace detail {
+
+// The sums of run values [kOffset, kOffset + 8 * kSteps) added into the
+// shape's same values (one of addLeafRun's passes; offsets known when
+// compiling become the loads' immediates).
+template <int kCount, int kAhead, int kOffset, int kSteps, bool kPrefetch>
+inline void addLeafRunPass(int32_t* shapeRaw, const int16_t* const* leaves, int n, int prefetchEnd,
+                           int up) {
+#if defined(__GNUC__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  // GCC's and Clang's vector extensions (no header): one SSE2 or NEON
+  // register of eight lanes; memcpy is an unaligned load or store.
+  using I16x8 = int16_t __attribute__((vector_size(16)));
+  using U16x8 = uint16_t __attribute__((vector_size(16)));
+  using I32x4 = int32_t __attribute__((vector_size(16)));
+  using U32x4 = uint32_t __attribute__((vector_size(16)));
+  I16x8 hi[kSteps] = {};
+  U16x8 lo[kSteps] = {};
+  for (int j = 0; j < n; ++j) {
+    if (kPrefetch && j + kAhead < prefetchEnd) prefetchBytes(leaves[j + kAhead], kCount * 2);
+    const int16_t* leaf = leaves[j] + kOffset;
+    for (int k = 0; k < kSteps; ++k) {
+      I16x8 v;
+      std::memcpy(&v, leaf + 8 * k, sizeof v);
+      lo[k] += std::bit_cast<U16x8>(v);
+      hi[k] += v >> 8;
+    }
+  }
+  const I16x8 zero = {};
+  const U16x8 zeroU = {};
+  for (int k = 0; k < kSteps; ++k) {
+    const U16x8 low = lo[k] - (std::bit_cast<U16x8>(hi[k]) << 8);
+    // Little-endian int32 lanes from pairs of int16 lanes: (0, hi) is
+    // hi * 2^16, shifted down 8 (arithmetic) to hi * 256; (low, 0) is low.
+    const I32x4 sums[2] = {
+        (std::bit_cast<I32x4>(__builtin_shufflevector(zero, hi[k], 0, 8, 1, 9, 2, 10, 3, 11)) >>
+         8) +
+            std::bit_cast<I32x4>(__builtin_shufflevector(low, zeroU, 0, 8, 1, 9, 2, 10, 3, 11)),
+        (std::bit_cast<I32x4>(__builtin_shufflevector(zero, hi[k], 4, 12, 5, 13, 6, 14, 7, 15)) >>
+         8) +
+            std::bit_cast<I32x4>(__builtin_shufflevector(low, zeroU, 4, 12, 5, 13, 6, 14, 7, 15))};
+    for (int half = 0; half < 2; ++half) {
+      int32_t* out = shapeRaw + kOffset + 8 * k + 4 * half;
+      U32x4 shape;
+      std::memcpy(&shape, out, sizeof shape);
+      shape += std::bit_cast<U32x4>(sums[half]) << up;
+      std::memcpy(out, &shape, sizeof shape);
+    }
+  }
+#else
+  (void)prefetchEnd;
+  for (int i = kOffset; i < kOffset + 8 * kSteps; ++i) {
+    uint16_t lo = 0;
+    int16_t hi = 0;
+    for (int j = 0; j < n; ++j) {
+      lo = uint16_t(lo + uint16_t(leaves[j][i]));
+      hi = int16_t(hi + (leaves[j][i] >> 8));
+    }
+    const uint16_t low = uint16_t(lo - uint16_t(uint32_t(hi) << 8));
+    const int32_t sum = int32_t(hi) * 256 + int32_t(low);
+    shapeRaw[i] = int32_t(uint32_t(shapeRaw[i]) + (uint32_t(sum) << up));
+  }
+#endif
 }
+
+// Steps per pass over the run: as many as the vector registers hold, two
+// sums each and the loads (16 SSE2 registers: 4; NEON's 32: 8).
+#if defined(__aarch64__)
+inline constexpr int kRunPassSteps = 8;
+#else
+inline constexpr int kRunPassSteps = 4;
+#endif
+
+// The passes from step kStep on, kRunPassSteps each, the first taking the
+// remainder as well (136 values: 17 steps = 5 + 4 + 4 + 4, or 9 + 8) and
+// prefetching.
+template <int kCount, int kAhead, int kStep>
+inline void addLeafRunFrom(int32_t* shapeRaw, const int16_t* const* leaves, int n, int prefetchEnd,
+                           int up) {
+  constexpr int kSteps = kCount / 8;
+  if constexpr (kStep < kSteps) {
+    constexpr int kPass = kRunPassSteps;
+    constexpr int kLen = kStep == 0 ? (kSteps < kPass ? kSteps : kPass + kSteps % kPass) : kPass;
+    addLeafRunPass<kCount, kAhead, 8 * kStep, kLen, kStep == 0>(shapeRaw, leaves, n, prefetchEnd,
+                                                                up);
+    addLeafRunFrom<kCount, kAhead, kStep + kLen>(shapeRaw, leaves, n, prefetchEnd, up);
+  }
+}
+
+}  // namespace detail
+
+template <int kCount, int kAhead>
+inline void addLeafRun(int32_t* shapeRaw, const int16_t* const* leaves, int n, int prefetchEnd,
+                       int shift) {
+  static_assert(kCount % 8 == 0, "eight lanes a step");
+  detail::addLeafRunFrom<kCount, kAhead, 0>(shapeRaw, leaves, n, prefetchEnd,
+                                            kUnitFractionBits - shift);
+}
+
 inline void addLeafSum(int32_t* shapeRaw, int32_t* sum, int count, int shift) {
   const int up = kUnitFractionBits - shift;
   for (int i = 0; i < count; ++i) {

@@ -10,6 +10,9 @@ namespace {
 // Leaves are prefetched this many trees ahead of the one being added: more
 // is no faster, fewer leaves the loads waiting (measured on the bench).
 constexpr int kPrefetchTrees = 4;
+// The same in the runs of addLeafRun, whose first pass reads only the first
+// 16 bytes of each leaf.
+constexpr int kPrefetchRun = 8;
 
 // A hint only: without the builtin the loads simply are not prefetched.
 inline void prefetch(const int16_t* p, int count) {
@@ -21,11 +24,6 @@ inline void prefetch(const int16_t* p, int count) {
   (void)count;
 #endif
 }
-// The same for a count known when compiling: the loop unrolls to its loads.
-template <int kCount>
-inline void prefetch(const int16_t* p) {
-  prefetch(p, kCount);
-}
 
 }  // namespace
 
@@ -36,9 +34,8 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
       pixelAt_(size_t(model_.featuresPerLevel)),
       pixels_(size_t(model_.featuresPerLevel)),
       leafIndex_(size_t(model_.treesPerLevel)),
-      leaves_(size_t(model_.treesPerLevel)),
-      shifts_(size_t(model_.treesPerLevel)),
-      leafSums_(size_t(kMaxLeafShift + 1) * model_.meanShape.size()) {
+      buckets_(size_t(kMaxLeafShift + 1) * size_t(model_.treesPerLevel)),
+      leafSum_(model_.meanShape.size()) {
   for (size_t i = 0; i < mean_.size(); ++i) mean_[i] = model_.meanShape[i].raw();
 }
 
@@ -77,41 +74,43 @@ void ErtPredictor::chooseLeaves(int level, int trees) {
   for (; j < trees; ++j) {
     leafIndex_[j] = treeLeaf(m.treeSplits(firstTree + j), m.depth, pixels_.data());
   }
+  // Each chosen leaf into its shift's bucket (most are 24, the finest:
+  // docs/landmark-model.md).
+  bucketCount_.fill(0);
   for (j = 0; j < trees; ++j) {
-    leaves_[j] = m.treeLeaf(firstTree + j, leafIndex_[j]);
-    shifts_[j] = uint8_t(m.leafShift(firstTree + j, leafIndex_[j]));
+    const int shift = m.leafShift(firstTree + j, leafIndex_[j]);
+    buckets_[size_t(shift) * m.treesPerLevel + size_t(bucketCount_[size_t(shift)]++)] =
+        m.treeLeaf(firstTree + j, leafIndex_[j]);
   }
 }
 
-template <int kValues>
-uint32_t ErtPredictor::sumLeaves(int trees, int values) {
-  uint32_t usedShifts = 0;
-  for (int j = 0; j < trees; ++j) {
-    int32_t* sum = &leafSums_[size_t(shifts_[j]) * values];
-    if constexpr (kValues > 0) {
-      if (j + kPrefetchTrees < trees) prefetch<kValues>(leaves_[j + kPrefetchTrees]);
-      // Two neighbouring trees with the same shift go in together.
-      if (j + 1 < trees && shifts_[j + 1] == shifts_[j]) {
-        if (j + 1 + kPrefetchTrees < trees) prefetch<kValues>(leaves_[j + 1 + kPrefetchTrees]);
-        accumulateLeafPair<kValues>(sum, leaves_[j], leaves_[j + 1]);
-        usedShifts |= uint32_t{1} << shifts_[j];
-        ++j;
-        continue;
+void ErtPredictor::addLeaves() {
+  const LandmarkModel& m = model_;
+  const int values = 2 * m.parts;
+  for (int shift = 0; shift <= kMaxLeafShift; ++shift) {
+    const int n = bucketCount_[size_t(shift)];
+    const int16_t* const* run = &buckets_[size_t(shift) * m.treesPerLevel];
+    if (n == 0) continue;
+    if (values == 2 * kLandmarks) {
+      // The run in blocks that the 16-bit lanes can hold (addLeafRun).
+      for (int j = 0; j < n; j += kMaxRunLeaves) {
+        addLeafRun<2 * kLandmarks, kPrefetchRun>(shape_.data(), run + j,
+                                                 std::min(kMaxRunLeaves, n - j), n - j, shift);
       }
-      accumulateLeaf<kValues>(sum, leaves_[j]);
-    } else {
-      if (j + kPrefetchTrees < trees) prefetch(leaves_[j + kPrefetchTrees], values);
-      accumulateLeaf(sum, leaves_[j], values);
+      continue;
     }
-    usedShifts |= uint32_t{1} << shifts_[j];
+    // Any other leaf length: the run's int32 sum, then one shift.
+    for (int j = 0; j < n; ++j) {
+      if (j + kPrefetchTrees < n) prefetch(run[j + kPrefetchTrees], values);
+      accumulateLeaf(leafSum_.data(), run[j], values);
+    }
+    addLeafSum(shape_.data(), leafSum_.data(), values, shift);
   }
-  return usedShifts;
 }
 
 void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span<Landmark> out,
                            int treeLimit) {
   const LandmarkModel& m = model_;
-  const int values = 2 * m.parts;
   const int trees = treeLimit > 0 && treeLimit < m.treesPerLevel ? treeLimit : m.treesPerLevel;
   std::copy(mean_.begin(), mean_.end(), shape_.begin());
   for (int level = 0; level < m.levels; ++level) {
@@ -123,16 +122,11 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
     // ahead (the leaves, 32 MB, do not fit the inner caches; the walk is
     // cheap). Prefetching during the walk instead stalls the walk.
     chooseLeaves(level, trees);
-    // Leaves summed per shift, then each sum shifted into the shape once
-    // (ert_kernels.h, accumulateLeaf): the same integers as adding every
-    // shifted leaf to the shape, with no shift per leaf.
-    const uint32_t usedShifts = values == 2 * kLandmarks ? sumLeaves<2 * kLandmarks>(trees, values)
-                                                         : sumLeaves<0>(trees, values);
-    for (int shift = 0; shift <= kMaxLeafShift; ++shift) {
-      if (usedShifts >> shift & 1) {
-        addLeafSum(shape_.data(), &leafSums_[size_t(shift) * values], values, shift);
-      }
-    }
+    // Each shift's leaves summed, then the sum shifted into the shape once:
+    // the same integers as adding every shifted leaf to the shape, with no
+    // shift per leaf (ert_kernels.h: addLeafRun for 68 landmarks, else
+    // accumulateLeaf and addLeafSum).
+    addLeaves();
   }
   const size_t n = std::min(out.size(), size_t(m.parts));
   for (size_t i = 0; i < n; ++i) {

@@ -4,6 +4,7 @@
 // 8-bit grey view. Scratch space is sized at construction, so predict() does
 // no heap allocation, no floating point and throws nothing.
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -39,26 +40,23 @@ class ErtPredictor {
 
   // The feature pixels of `level` into pixels_, placed by the similarity t.
   void samplePixels(const GreyView& frame, const PixelBox& box, int level, Similarity t);
-  // Each of the first `trees` trees' leaf of `level` for pixels_ into leaves_
-  // and shifts_.
+  // Each of the first `trees` trees' leaf of `level` for pixels_, filed
+  // under its shift in buckets_.
   void chooseLeaves(int level, int trees);
-  // Adds the chosen leaves of the first `trees` trees into leafSums_, each
-  // into its shift's sums; returns a bit per shift used. kValues: the leaf
-  // length when known at compile time (2 * 68), or 0 for `values`.
-  template <int kValues>
-  uint32_t sumLeaves(int trees, int values);
+  // The chosen leaves added into the shape, a shift's bucket at a time.
+  void addLeaves();
 
   LandmarkModel model_;
   std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape
   std::vector<int32_t> shape_;           // raw UnitQ, the shape being regressed
   std::vector<const uint8_t*> pixelAt_;  // where each feature pixel of a level is read,
   std::vector<uint8_t> pixels_;          // its value
-  std::vector<int> leafIndex_;           // the leaf each tree of a level chose,
-  std::vector<const int16_t*> leaves_;   // its values
-  std::vector<uint8_t> shifts_;          // and its scale
-  // Per leaf shift (0..kMaxLeafShift), the sum of the raw leaves of that
-  // shift chosen in the current level; zero between levels.
-  std::vector<int32_t> leafSums_;
+  std::vector<int> leafIndex_;           // the leaf each tree of a level chose
+  // Per leaf shift (0..kMaxLeafShift), the chosen leaves of that shift in
+  // the current level: bucketCount_[s] of them from buckets_[s * trees].
+  std::vector<const int16_t*> buckets_;
+  std::array<int, kMaxLeafShift + 1> bucketCount_{};
+  std::vector<int32_t> leafSum_;  // a bucket's sum (leaf lengths other than 136); zero between
 };
 
 }  // namespace mien::track

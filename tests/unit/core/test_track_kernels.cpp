@@ -291,18 +291,43 @@ TEST(TrackKernels, LeafSumsPerShiftEqualAddingEveryShiftedLeaf) {
     addLeaf(expect.data(), &leaves[size_t(t) * kValues], kValues, shifts[t]);
   std::vector<int32_t> sums(size_t(kMaxLeafShift + 1) * kValues);
   for (int t = 0; t < kTrees; ++t) {
-    int32_t* sum = &sums[size_t(shifts[t]) * kValues];
-    if (t % 2) {
-      accumulateLeaf<kValues>(sum, &leaves[size_t(t) * kValues]);
-    } else {
-      accumulateLeaf(sum, &leaves[size_t(t) * kValues], kValues);
-    }
+    accumulateLeaf(&sums[size_t(shifts[t]) * kValues], &leaves[size_t(t) * kValues], kValues);
   }
   for (int sh = 0; sh <= kMaxLeafShift; ++sh) {
     addLeafSum(got.data(), &sums[size_t(sh) * kValues], kValues, sh);
   }
   EXPECT_EQ(got, expect);
   for (int32_t v : sums) ASSERT_EQ(v, 0);  // cleared for the next level
+}
+
+TEST(TrackKernels, LeafRunsInSixteenBitLanesEqualAddingEveryShiftedLeaf) {
+  // addLeafRun against addLeaf of each leaf: random leaves, runs of every
+  // length up to the 255 the lanes allow, and the extremes that fill them
+  // (255 leaves of 32767 or of -32768: the high parts' sum at +-2^15, the
+  // low parts' at 255 * 255).
+  constexpr int kValues = 136;
+  uint32_t s = 23;
+  auto check = [&](const std::vector<int16_t>& leaves, int n, int shift) {
+    std::vector<const int16_t*> run;
+    for (int t = 0; t < n; ++t) run.push_back(&leaves[size_t(t) * kValues]);
+    std::vector<int32_t> expect(kValues), got(kValues);
+    for (int i = 0; i < kValues; ++i) expect[i] = got[i] = int32_t(rng(s) % 2000000) - 1000000;
+    for (int t = 0; t < n; ++t) addLeaf(expect.data(), run[size_t(t)], kValues, shift);
+    addLeafRun<kValues, 8>(got.data(), run.data(), n, n, shift);
+    return got == expect;
+  };
+  for (int n : {0, 1, 2, 7, 100, 254, 255}) {
+    std::vector<int16_t> leaves(size_t(std::max(n, 1)) * kValues);
+    for (auto& v : leaves) v = int16_t(int32_t(rng(s) % 65536) - 32768);
+    EXPECT_TRUE(check(leaves, n, 24)) << n;
+    // Shift 19: 2^5 * 255 * 32768 < 2^31, inside the shape's range as the
+    // loader guarantees.
+    EXPECT_TRUE(check(leaves, n, 19)) << n;
+  }
+  for (int16_t extreme : {int16_t(32767), int16_t(-32768), int16_t(255), int16_t(-256)}) {
+    const std::vector<int16_t> leaves(size_t(kMaxRunLeaves) * kValues, extreme);
+    EXPECT_TRUE(check(leaves, kMaxRunLeaves, 24)) << extreme;
+  }
 }
 
 TEST(TrackKernels, UnitToPixelMatchesDouble) {

@@ -202,6 +202,79 @@ TEST(TrackTracker, NoHeapAllocationPerFrame) {
   EXPECT_EQ(gAllocations.load(), before);
 }
 
+// dlib's cascade written out plainly from the kernels (ert_kernels.h): each
+// chosen leaf shifted and added to the shape on its own.
+std::vector<Landmark> predictOneLeafAtATime(const LandmarkModel& m, const GreyView& g,
+                                            const PixelBox& box) {
+  std::vector<int32_t> mean, shape;
+  for (const UnitQ& v : m.meanShape) mean.push_back(v.raw());
+  shape = mean;
+  std::vector<uint8_t> pixels(size_t(m.featuresPerLevel));
+  for (int level = 0; level < m.levels; ++level) {
+    const Similarity t = similarityBetween(mean, shape);
+    for (int i = 0; i < m.featuresPerLevel; ++i) {
+      const size_t f = size_t(level) * m.featuresPerLevel + size_t(i);
+      const int k = m.anchors[f];
+      const UnitPoint anchor{UnitQ::fromRaw(shape[2 * k]), UnitQ::fromRaw(shape[2 * k + 1])};
+      pixels[size_t(i)] = *pixelAddressOrZero(
+          g, featurePositionWide(anchor, t, {m.deltas[2 * f], m.deltas[2 * f + 1]}, box));
+    }
+    for (int j = 0; j < m.treesPerLevel; ++j) {
+      const size_t tree = size_t(level) * m.treesPerLevel + size_t(j);
+      const int leaf = treeLeaf(m.treeSplits(tree), m.depth, pixels.data());
+      addLeaf(shape.data(), m.treeLeaf(tree, leaf), 2 * m.parts, m.leafShift(tree, leaf));
+    }
+  }
+  std::vector<Landmark> out;
+  for (int i = 0; i < m.parts; ++i)
+    out.push_back(
+        unitToPixel({UnitQ::fromRaw(shape[2 * i]), UnitQ::fromRaw(shape[2 * i + 1])}, box));
+  return out;
+}
+
+TEST(TrackTracker, PredictorAddsTheSameLeavesAsOneAtATime) {
+  // The predictor files each level's leaves by shift and adds each shift's
+  // run at once (in blocks of 255 for 68 points, or as int32 sums for other
+  // lengths). 600 trees a level, most of their leaves of shift 24 with
+  // values over the whole int16 range (a run of more than two blocks), the
+  // rest 18..22; and the same model cut to 5 points.
+  LandmarkModel m = makeSyntheticModel(5, 2, 600, 64, 3);
+  uint32_t s = 77;
+  auto next = [&s]() {
+    s ^= s << 13;
+    s ^= s >> 17;
+    s ^= s << 5;
+    return s;
+  };
+  for (size_t l = 0; l < m.leafShifts.size(); ++l) {
+    if (next() % 8 == 0) continue;
+    m.leafShifts[l] = 24;
+    for (int k = 0; k < 2 * m.parts; ++k)
+      m.leaves[l * 2 * size_t(m.parts) + size_t(k)] = int16_t(int32_t(next() % 65536) - 32768);
+  }
+  LandmarkModel few = m;
+  few.parts = 5;
+  few.meanShape.resize(10);
+  for (auto& a : few.anchors) a = uint8_t(a % 5);
+  few.leaves.clear();
+  for (size_t l = 0; l < m.leafShifts.size(); ++l)
+    for (int k = 0; k < 10; ++k) few.leaves.push_back(m.leaves[l * 136 + size_t(k)]);
+  const std::vector<uint8_t> img = drawFace(320, 240, 0, 0);
+  const GreyView g{img.data(), 320, 240, 320};
+  for (const LandmarkModel* model : {&m, &few}) {
+    ErtPredictor p(*model);
+    std::vector<Landmark> got(size_t(model->parts));
+    for (const PixelBox& box : {PixelBox{96, 56, 224, 184}, PixelBox{-30, 10, 200, 240}}) {
+      p.predict(g, box, got);
+      const std::vector<Landmark> expect = predictOneLeafAtATime(*model, g, box);
+      for (int i = 0; i < model->parts; ++i) {
+        EXPECT_EQ(got[size_t(i)].x, expect[size_t(i)].x) << model->parts << " " << i;
+        EXPECT_EQ(got[size_t(i)].y, expect[size_t(i)].y) << model->parts << " " << i;
+      }
+    }
+  }
+}
+
 TEST(TrackTracker, RefusesAModelWithout68Points) {
   LandmarkModel m = makeSyntheticModel();
   m.parts = 5;

@@ -302,6 +302,7 @@ struct Recognisers {
       StateOptions o;
       o.mode = m;
       o.prior = prior;
+      o.allTexture = true;  // person.csv keeps every texture slot for training
       all.emplace_back(model, o);
     }
     personal = model.hasPerson;

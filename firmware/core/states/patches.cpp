@@ -146,17 +146,29 @@ FacePoints facePoints(const Landmarks68& lm, const FaceFrame& f, bool mirrored) 
   return out;
 }
 
-bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec,
-                  std::span<uint8_t> out) {
+namespace {
+
+// Where a region's sub-samples lie: per-axis terms in Q.32 pixels, the
+// sample at (ti, tj) at ox + ax[ti] + bx[tj], oy + ay[ti] + by[tj].
+struct PatchGrid {
+  int k = 1;  // sub-samples per output pixel along each axis
+  std::array<int64_t, kMaxPatchSize * kMaxSubsamples> ax{}, ay{}, bx{}, by{};
+  int64_t ox = 0, oy = 0;
+};
+
+// The grid of spec's region, or false when the face is too small or any
+// sample falls outside the frame.
+bool layPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec,
+              PatchGrid& grid) {
   const int n = spec.size;
-  if (frame.empty() || n < 3 || n > kMaxPatchSize || int(out.size()) < n * n) return false;
+  if (frame.empty() || n < 3 || n > kMaxPatchSize) return false;
   if (face.interocular.raw() < (int64_t{kMinInterocularPixels} << kPixelFrac)) return false;
 
   // Sub-samples per output pixel: source pixels per output pixel, rounded.
   const int64_t stepQ16 =
       roundDiv(int64_t(spec.side.raw()) * face.interocular.raw(), int64_t(n) << kFaceFrac);
-  const int k = int(std::clamp<int64_t>(roundShift(stepQ16, kPixelFrac), 1, kMaxSubsamples));
-  const int64_t nk = int64_t(n) * k;
+  grid.k = int(std::clamp<int64_t>(roundShift(stepQ16, kPixelFrac), 1, kMaxSubsamples));
+  const int64_t nk = int64_t(n) * grid.k;
 
   const int64_t ca = spec.centreA.raw();
   const int64_t cb =
@@ -176,33 +188,51 @@ bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec
   // Positions are affine in the sub-sample indices: per-axis terms in Q.32
   // pixels (x = ox + a dx - b dy, y = oy + a dy + b dx), computed once, so
   // the inner loop only adds.
-  std::array<int64_t, kMaxPatchSize * kMaxSubsamples> ax{}, ay{}, bx{}, by{};
   for (int64_t t = 0; t < nk; ++t) {
     const int64_t a2 = spec.mirrored ? along(ca, nk - 1 - t) : along(ca, t);
     const int64_t b2 = along(cb, t);
-    ax[t] = scaled(a2 * dx);
-    ay[t] = scaled(a2 * dy);
-    bx[t] = -scaled(b2 * dy);
-    by[t] = scaled(b2 * dx);
+    grid.ax[size_t(t)] = scaled(a2 * dx);
+    grid.ay[size_t(t)] = scaled(a2 * dy);
+    grid.bx[size_t(t)] = -scaled(b2 * dy);
+    grid.by[size_t(t)] = scaled(b2 * dx);
   }
-  const int64_t ox = int64_t(face.ox.raw()) << 16, oy = int64_t(face.oy.raw()) << 16;
+  grid.ox = int64_t(face.ox.raw()) << 16;
+  grid.oy = int64_t(face.oy.raw()) << 16;
 
   // The sampled points span a parallelogram: its four corners bound them all.
   const int64_t maxX = int64_t(frame.width - 1) << 32;
   const int64_t maxY = int64_t(frame.height - 1) << 32;
   for (int64_t ti : {int64_t{0}, nk - 1}) {
     for (int64_t tj : {int64_t{0}, nk - 1}) {
-      const int64_t x = ox + ax[ti] + bx[tj], y = oy + ay[ti] + by[tj];
+      const int64_t x = grid.ox + grid.ax[size_t(ti)] + grid.bx[size_t(tj)];
+      const int64_t y = grid.oy + grid.ay[size_t(ti)] + grid.by[size_t(tj)];
       if (x < 0 || y < 0 || x >= maxX || y >= maxY) return false;
     }
   }
-
-  static_assert(kMaxSubsamples == 2, "sampleGrid is instantiated for k = 1 and 2");
-  if (k == 1)
-    sampleGrid<1>(frame, n, ax.data(), ay.data(), bx.data(), by.data(), ox, oy, out.data());
-  else
-    sampleGrid<2>(frame, n, ax.data(), ay.data(), bx.data(), by.data(), ox, oy, out.data());
   return true;
+}
+
+}  // namespace
+
+bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec,
+                  std::span<uint8_t> out) {
+  const int n = spec.size;
+  if (int(out.size()) < n * n) return false;
+  PatchGrid g;
+  if (!layPatch(frame, face, spec, g)) return false;
+  static_assert(kMaxSubsamples == 2, "sampleGrid is instantiated for k = 1 and 2");
+  if (g.k == 1)
+    sampleGrid<1>(frame, n, g.ax.data(), g.ay.data(), g.bx.data(), g.by.data(), g.ox, g.oy,
+                  out.data());
+  else
+    sampleGrid<2>(frame, n, g.ax.data(), g.ay.data(), g.bx.data(), g.by.data(), g.ox, g.oy,
+                  out.data());
+  return true;
+}
+
+bool patchFits(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec) {
+  PatchGrid g;
+  return layPatch(frame, face, spec, g);
 }
 
 void equaliseHistogram(std::span<uint8_t> pixels) {

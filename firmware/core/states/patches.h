@@ -86,6 +86,9 @@ inline constexpr int kMaxSubsamples = 2;
 // uint32, one rounding per output pixel.
 bool extractPatch(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec,
                   std::span<uint8_t> out);
+// Whether extractPatch would crop the region (the face large enough, every
+// sample inside the frame), without sampling it.
+bool patchFits(const GreyView& frame, const FaceFrame& face, const RegionSpec& spec);
 
 // In-place histogram equalisation (the usual cdf mapping, as OpenCV's
 // equalizeHist): lut[v] = round((cdf(v) - cdf_min) * 255 / (n - cdf_min)).

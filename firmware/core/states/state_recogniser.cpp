@@ -46,6 +46,18 @@ StateRecogniser::StateRecogniser(StateModel model, const StateOptions& options)
           "the state model has no person-relative stage (train it with tools/states/train.py)");
     }
     neutral_ = NeutralModel(model_.person.neutralPrior, model_.person.neutral);
+    // The face region's texture (the asymmetry SVM's slots) reaches a state
+    // only through the fused asymmetry score, which the tilt rule replaces,
+    // or through another fused score that weighs those slots.
+    bool weighed = false;
+    for (int c = 0; c < kClassifierCount; ++c) {
+      if (Classifier(c) == Classifier::Asymmetry) continue;
+      for (const FusionScore& f : model_.person.fused[size_t(c)].scores) {
+        for (int k = int(TextureSlot::AsymmetryRight); k <= int(TextureSlot::AsymmetryLeft); ++k)
+          weighed = weighed || f.weights[size_t(k)] != 0;
+      }
+    }
+    faceTextureUnused_ = options_.asymmetryTiltQ8 > 0 && !options_.allTexture && !weighed;
   }
   const int capacity = options_.mode == StateMode::Templates ? options_.templateCapacity : 0;
   for (int r = 0; r < kRegionCount; ++r) {
@@ -245,6 +257,11 @@ StateOutput StateRecogniser::processPersonal(const GreyView& frame, const Landma
   for (int r = 0; r < kRegionCount; ++r) {
     const Region region = Region(r);
     const RegionSpec& spec = model_.region(region);
+    if (region == Region::Face && faceTextureUnused_) {
+      // Its state (asymmetry) is valid when the patch would be cropped.
+      if (patchFits(frame, face, spec)) pf.regionMask |= uint8_t(1u << r);
+      continue;
+    }
     const std::span<uint8_t> patch(patch_.data(), size_t(spec.size) * spec.size);
     if (!makePatch(frame, face, spec, patch)) continue;
     const std::span<const int16_t> features =

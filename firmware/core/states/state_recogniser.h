@@ -65,6 +65,13 @@ struct StateOptions {
   // clips' neutral mouths read corners down (docs/state-model.md, "Corners
   // down"); 0: the most probable class, as for the other states.
   ProbQ cornersDownProbability{0.57};
+  // StateMode::Personal: crop and score every region, also one whose
+  // texture no state reads. With the asymmetry rule above, the face patch
+  // (the asymmetry SVM's, 35 % of the pixels cropped) feeds no decision when
+  // no fused score weighs its slots (true of the trained model), and is only
+  // checked to lie in the frame; its PersonFrame slots then stay 0. The
+  // training tools set this to read those slots.
+  bool allTexture = false;
 };
 
 // The seven states, in FaceStates order; bit i of the masks below.
@@ -181,6 +188,9 @@ class StateRecogniser {
   IdentityCheck identity_;
   uint64_t personChanges_ = 0;
   PersonFrame person_;
+  // StateMode::Personal: the face patch is only checked, not cropped
+  // (StateOptions::allTexture).
+  bool faceTextureUnused_ = false;
 };
 
 }  // namespace mien::states

@@ -431,6 +431,50 @@ uint32_t stateWord(const FaceStates& st) {
          uint32_t(int(st.asymmetry) + 1) << 8;
 }
 
+TEST(StatesRecogniser, PersonalStageSkipsTheFacePatchNoStateReads) {
+  // With the asymmetry rule and no other fused score weighing the face
+  // patch's slots, the face patch is only checked to lie in the frame: the
+  // same outputs as cropping and scoring it (allTexture), frame by frame,
+  // including poses where it leaves the frame while the other regions stay.
+  const StateModel m = personModel();
+  StateOptions skip{StateMode::Personal};
+  StateOptions all = skip;
+  all.allTexture = true;
+  StateRecogniser a(m, skip), b(m, all);
+  int faceOut = 0;
+  for (const Pose& pose :
+       {Pose{240, 200, 70, 0.0}, Pose{240, 80, 70, 0.1}, Pose{240, 200, 90, -0.2},
+        Pose{240, 40, 70, 0.0}, Pose{240, 200, 70, 0.0}}) {
+    const Image img = render(pose, 480, 480);
+    const Landmarks68 lm = landmarksAt(pose);
+    const StateOutput oa = a.process(img.view(), lm), ob = b.process(img.view(), lm);
+    EXPECT_EQ(oa.validMask, ob.validMask);
+    EXPECT_EQ(stateWord(oa.states), stateWord(ob.states));
+    for (int s = 0; s < kStateCount; ++s)
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(oa.probs[size_t(s)][size_t(k)], ob.probs[size_t(s)][size_t(k)]);
+    const PersonFrame &pa = a.lastPersonFrame(), &pb = b.lastPersonFrame();
+    EXPECT_EQ(pa.regionMask, pb.regionMask);
+    EXPECT_EQ(pa.gateMask, pb.gateMask);
+    const bool faceIn = pb.regionMask >> int(Region::Face) & 1;
+    if (!faceIn) ++faceOut;
+    for (int k = int(TextureSlot::AsymmetryRight); k <= int(TextureSlot::AsymmetryLeft); ++k) {
+      EXPECT_EQ(pa.texture[size_t(k)], 0);              // not scored
+      if (faceIn) EXPECT_NE(pb.texture[size_t(k)], 0);  // handModel's biases
+    }
+  }
+  EXPECT_GT(faceOut, 0);  // the poses did take the face patch off the frame
+  // A fused score that weighs those slots needs the patch: nothing skipped.
+  StateModel weighed = m;
+  weighed.person.fused[size_t(Classifier::MouthEmotion)]
+      .scores[0]
+      .weights[size_t(TextureSlot::AsymmetryLeft)] = 3;
+  StateRecogniser c(weighed, skip);
+  const Pose pose{240, 200, 70, 0.0};
+  c.process(render(pose, 480, 480).view(), landmarksAt(pose));
+  EXPECT_NE(c.lastPersonFrame().texture[size_t(TextureSlot::AsymmetryLeft)], 0);
+}
+
 TEST(StatesRecogniser, SequenceHashIsTheSameOnEveryArchitecture) {
   const IntPose poses[] = {{160, 100, 60, 1, 0, 1},   {163, 102, 62, 24, 7, 25},
                            {158, 99, 58, 12, -5, 13}, {160, 101, 66, 4, 3, 5},

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -67,26 +68,45 @@ inline int64_t roundShiftSmall(int64_t v, int shift) {
 // Where a feature pixel lands: anchor + T * delta in the unit box, mapped to
 // pixels and rounded as dlib rounds (floor(x + 0.5)). UnitQ and Q3.28 in;
 // int64 accumulator (F52 products rounded to F24, times the box size in px);
-// int64 pixels out, |p| < 2^38 (nothing saturates). Inline: the predictor
-// calls it for every feature pixel of every level.
+// int64 pixels out, |p| < 2^38 (nothing saturates). In two steps, which the
+// predictor runs as two loops over a level's features (fewer values live at
+// once: on x86-64 the one loop spilled registers):
+//   featureInUnitBox: anchor + round(T * delta), F24 (|u| < 2^33);
+//   UnitToPixels::map: box corner + floor(u * side + 0.5), with the corner
+//   folded into the rounding constant (exact: corner * 2^24 is a multiple
+//   of the shift's divisor).
 struct WidePixelPos {
   int64_t x = 0, y = 0;
 };
-inline WidePixelPos featurePositionWide(UnitPoint anchor, Similarity t, UnitPoint delta,
-                                        const PixelBox& box) {
+inline WidePixelPos featureInUnitBox(UnitPoint anchor, Similarity t, UnitPoint delta) {
   constexpr int kT = TformQ::kFractionBits;
-  constexpr int64_t kSide = int64_t{1} << 28;
   const int64_t a = t.a.raw(), b = t.b.raw(), dx = delta.x.raw(), dy = delta.y.raw();
   // |a|, |b| < 2^31 and |d| <= 2^28 (loader bound): each product < 2^59.
-  const int64_t ux = anchor.x.raw() + roundShiftSmall(a * dx - b * dy, kT);
-  const int64_t uy = anchor.y.raw() + roundShiftSmall(b * dx + a * dy, kT);
-  // |u| < 2^33, box side < 2^32: clamp the side so the product stays < 2^63.
-  const int64_t w = std::clamp<int64_t>(int64_t(box.right) - box.left, -kSide, kSide);
-  const int64_t h = std::clamp<int64_t>(int64_t(box.bottom) - box.top, -kSide, kSide);
-  constexpr int64_t kHalf = int64_t{1} << (kUnitFractionBits - 1);
+  return {anchor.x.raw() + roundShiftSmall(a * dx - b * dy, kT),
+          anchor.y.raw() + roundShiftSmall(b * dx + a * dy, kT)};
+}
+struct UnitToPixels {
+  int64_t w = 0, h = 0;          // box sides, clamped to +-2^28
+  int64_t biasX = 0, biasY = 0;  // corner * 2^24 + 2^23
+
+  explicit UnitToPixels(const PixelBox& box) {
+    constexpr int64_t kSide = int64_t{1} << 28;
+    constexpr int64_t kHalf = int64_t{1} << (kUnitFractionBits - 1);
+    // |u| < 2^33, box side < 2^32: clamp the side so the product stays
+    // < 2^61, and the corner (|.| < 2^31) shifted adds < 2^55.
+    w = std::clamp<int64_t>(int64_t(box.right) - box.left, -kSide, kSide);
+    h = std::clamp<int64_t>(int64_t(box.bottom) - box.top, -kSide, kSide);
+    biasX = int64_t(box.left) * (int64_t{1} << kUnitFractionBits) + kHalf;
+    biasY = int64_t(box.top) * (int64_t{1} << kUnitFractionBits) + kHalf;
+  }
   // floor(x + 0.5): arithmetic right shift floors negative values too.
-  return {int64_t(box.left) + ((ux * w + kHalf) >> kUnitFractionBits),
-          int64_t(box.top) + ((uy * h + kHalf) >> kUnitFractionBits)};
+  WidePixelPos map(WidePixelPos u) const {
+    return {(u.x * w + biasX) >> kUnitFractionBits, (u.y * h + biasY) >> kUnitFractionBits};
+  }
+};
+inline WidePixelPos featurePositionWide(UnitPoint anchor, Similarity t, UnitPoint delta,
+                                        const PixelBox& box) {
+  return UnitToPixels(box).map(featureInUnitBox(anchor, t, delta));
 }
 
 // The same position clamped to the int32 range.
@@ -138,6 +158,23 @@ inline void treeLeaves(const SplitFeature* splits, int depth, const uint8_t* pix
     }
   }
   for (int k = 0; k < kTrees; ++k) leaves[k] = node[k] - count;
+}
+// The same for a depth known when compiling (dlib's model: 4), whose tree
+// offsets become the loads' immediates and whose steps unroll.
+template <int kTrees, int kDepth>
+inline void treeLeaves(const SplitFeature* splits, const uint8_t* pixels, int* leaves) {
+  constexpr int kCount = (1 << kDepth) - 1;
+  // Pointer-wide nodes: the index needs no sign extension per step, and
+  // tree k's offset folds into the loads' displacement.
+  std::ptrdiff_t node[kTrees] = {};
+  for (int step = 0; step < kDepth; ++step) {
+    for (int k = 0; k < kTrees; ++k) {
+      const SplitFeature& s = splits[k * kCount + node[k]];
+      node[k] =
+          2 * node[k] + 1 + std::ptrdiff_t(int(pixels[s.idx1]) - int(pixels[s.idx2]) <= s.thresh);
+    }
+  }
+  for (int k = 0; k < kTrees; ++k) leaves[k] = int(node[k] - kCount);
 }
 
 // shape += leaf * 2^-shift. Raw UnitQ (int32, F24) shape, int16 leaf raw

@@ -13,6 +13,9 @@ constexpr int kPrefetchTrees = 4;
 // The same in the runs of addLeafRun, whose first pass reads only the first
 // 16 bytes of each leaf.
 constexpr int kPrefetchRun = 8;
+// The tree depth of dlib's 68-point model, walked with the depth known when
+// compiling (treeLeaves<kTrees, kDepth>); other depths take the general walk.
+constexpr int kModelDepth = 4;
 
 // A hint only: without the builtin the loads simply are not prefetched.
 inline void prefetch(const int16_t* p, int count) {
@@ -31,6 +34,7 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
     : model_(std::move(model)),
       mean_(model_.meanShape.size()),
       shape_(model_.meanShape.size()),
+      unitAt_(size_t(model_.featuresPerLevel)),
       pixelAt_(size_t(model_.featuresPerLevel)),
       pixels_(size_t(model_.featuresPerLevel)),
       leafIndex_(size_t(model_.treesPerLevel)),
@@ -46,15 +50,21 @@ void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int 
   const size_t base = size_t(level) * m.featuresPerLevel;
   const uint8_t* anchors = &m.anchors[base];
   const UnitQ* deltas = &m.deltas[2 * base];
-  // All positions first, then all loads: a tight loop of independent loads
-  // keeps many cache misses on the frame in flight at once.
-  for (int i = 0; i < m.featuresPerLevel; ++i) {
+  const int n = m.featuresPerLevel;  // a local: the byte stores below could alias the model
+  // The positions in the unit box, then in the frame, then all loads: a
+  // tight loop of independent loads keeps many cache misses on the frame in
+  // flight at once.
+  WidePixelPos* unit = unitAt_.data();
+  for (int i = 0; i < n; ++i) {
     const int k = anchors[i];
     const UnitPoint anchor{UnitQ::fromRaw(shape_[2 * k]), UnitQ::fromRaw(shape_[2 * k + 1])};
-    pixelAt_[i] = pixelAddressOrZero(
-        g, featurePositionWide(anchor, t, {deltas[2 * i], deltas[2 * i + 1]}, box));
+    unit[i] = featureInUnitBox(anchor, t, {deltas[2 * i], deltas[2 * i + 1]});
   }
-  for (int i = 0; i < m.featuresPerLevel; ++i) pixels_[i] = *pixelAt_[i];
+  const UnitToPixels toPixels(box);
+  const uint8_t** at = pixelAt_.data();
+  for (int i = 0; i < n; ++i) at[i] = pixelAddressOrZero(g, toPixels.map(unit[i]));
+  uint8_t* pixels = pixels_.data();
+  for (int i = 0; i < n; ++i) pixels[i] = *at[i];
 }
 
 // GCC's straight-line vectoriser packs the eight side-by-side walks into
@@ -68,6 +78,12 @@ void ErtPredictor::chooseLeaves(int level, int trees) {
   const LandmarkModel& m = model_;
   const size_t firstTree = size_t(level) * m.treesPerLevel;
   int j = 0;
+  if (m.depth == kModelDepth) {
+    for (; j + kTreeBatch <= trees; j += kTreeBatch) {
+      treeLeaves<kTreeBatch, kModelDepth>(m.treeSplits(firstTree + j), pixels_.data(),
+                                          &leafIndex_[j]);
+    }
+  }
   for (; j + kTreeBatch <= trees; j += kTreeBatch) {
     treeLeaves<kTreeBatch>(m.treeSplits(firstTree + j), m.depth, pixels_.data(), &leafIndex_[j]);
   }

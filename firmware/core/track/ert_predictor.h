@@ -49,7 +49,8 @@ class ErtPredictor {
   LandmarkModel model_;
   std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape
   std::vector<int32_t> shape_;           // raw UnitQ, the shape being regressed
-  std::vector<const uint8_t*> pixelAt_;  // where each feature pixel of a level is read,
+  std::vector<WidePixelPos> unitAt_;     // each feature pixel of a level in the unit box,
+  std::vector<const uint8_t*> pixelAt_;  // where it is read,
   std::vector<uint8_t> pixels_;          // its value
   std::vector<int> leafIndex_;           // the leaf each tree of a level chose
   // Per leaf shift (0..kMaxLeafShift), the chosen leaves of that shift in

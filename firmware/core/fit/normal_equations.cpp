@@ -1,5 +1,7 @@
 #include "fit/normal_equations.h"
 
+#include <array>
+#include <cstddef>
 #include <limits>
 
 namespace mien::fit {
@@ -90,8 +92,18 @@ void NormalEquations::addResidualPair(const fixed::Q15_16* ju, fixed::Q15_16 ru,
   // after clear() cannot overflow int64 (2^62). Otherwise, saturate.
   constexpr int32_t kSmall = 1 << 26;
   auto small = [](int32_t v) { return v > -kSmall && v < kSmall; };
+  // The parameters that move this point (for any one landmark most AUs do
+  // not): only their rows and columns get a non-zero term, so the sums are
+  // the same with the others skipped.
+  std::array<int, kMaxParams> moved;
+  int count = 0;
   bool fast = fastPairs_ < 512 && small(ru.raw()) && small(rv.raw());
-  for (int i = 0; fast && i < n_; ++i) fast = small(ju[i].raw()) && small(jv[i].raw());
+  for (int i = 0; i < n_; ++i) {
+    const int32_t a = ju[i].raw(), b = jv[i].raw();
+    fast = fast && small(a) && small(b);
+    moved[std::size_t(count)] = i;
+    count += (a | b) != 0;
+  }
   if (!fast) {
     fastPairs_ = 512;  // the sums may now be large: saturate from here on
     addResidual(ju, ru);
@@ -100,14 +112,15 @@ void NormalEquations::addResidualPair(const fixed::Q15_16* ju, fixed::Q15_16 ru,
   }
   ++fastPairs_;
   const int64_t r0 = ru.raw(), r1 = rv.raw();
-  for (int i = 0; i < n_; ++i) {
+  for (int p = 0; p < count; ++p) {
+    const int i = moved[std::size_t(p)];
     const int64_t a = ju[i].raw(), b = jv[i].raw();
-    // A parameter that does not move this point (most AUs, for any one
-    // landmark) adds 0 to its row: skip it, the sums are the same.
-    if ((a | b) == 0) continue;
     g_[i] += a * r0 + b * r1;
     int64_t* row = h_[i].data();
-    for (int j = i; j < n_; ++j) row[j] += a * ju[j].raw() + b * jv[j].raw();
+    for (int q = p; q < count; ++q) {
+      const int j = moved[std::size_t(q)];
+      row[j] += a * ju[j].raw() + b * jv[j].raw();
+    }
   }
 }
 
@@ -129,7 +142,9 @@ bool NormalEquations::solve(fixed::Q15_16* delta) const {
     k[j] = log2h >= 0 ? log2h / 2 : -((1 - log2h) / 2);    // floor(log2h / 2)
   }
   // Scaled system in kWorkBits: A_ij = H_ij 2^(-k_i - k_j), b_i = g_i 2^(-k_i).
-  std::array<std::array<int64_t, kMaxParams>, kMaxParams> a{};
+  // Not zeroed: every entry read below is written first (a's upper and
+  // lower triangles here, l and ld column by column).
+  std::array<std::array<int64_t, kMaxParams>, kMaxParams> a;
   std::array<int64_t, kMaxParams> b{};
   std::array<int, kMaxParams> idx{};
   int m = 0;
@@ -150,7 +165,7 @@ bool NormalEquations::solve(fixed::Q15_16* delta) const {
   // ld holds L_it D_t, the same product for every later column j, made once
   // when L_it is known rather than for each j (the same roundings).
   std::array<int64_t, kMaxParams> d{};
-  std::array<std::array<int64_t, kMaxParams>, kMaxParams> l{}, ld{};
+  std::array<std::array<int64_t, kMaxParams>, kMaxParams> l, ld;
   for (int j = 0; j < m; ++j) {
     int64_t dj = a[j][j];
     for (int t = 0; t < j; ++t) dj = addSat(dj, -mulWork(mulWork(l[j][t], l[j][t]), d[t]));

@@ -288,24 +288,28 @@ inline void addLeafRunPass(int32_t* shapeRaw, const int16_t* const* leaves, int 
 #endif
 }
 
-// Steps per pass over the run: as many as the vector registers hold, two
-// sums each and the loads (16 SSE2 registers: 4; NEON's 32: 8).
+// Steps per pass over the run at most: on NEON as many as its 32 registers
+// hold (two sums each and a load: 15); on x86-64 five, since six or seven
+// (within SSE2's 16 registers) made GCC spill and cost more (callgrind, d10:
+// 0.72 -> 0.77 M a frame).
 #if defined(__aarch64__)
-inline constexpr int kRunPassSteps = 8;
+inline constexpr int kRunPassSteps = 15;
 #else
-inline constexpr int kRunPassSteps = 4;
+inline constexpr int kRunPassSteps = 5;
 #endif
 
-// The passes from step kStep on, kRunPassSteps each, the first taking the
-// remainder as well (136 values: 17 steps = 5 + 4 + 4 + 4, or 9 + 8) and
-// prefetching.
+// The passes from step kStep on: as few as kRunPassSteps allows, of nearly
+// equal lengths (136 values: 17 steps = 5 + 4 + 4 + 4 on x86-64, 9 + 8
+// on aarch64), the first prefetching.
 template <int kCount, int kAhead, int kStep>
 inline void addLeafRunFrom(int32_t* shapeRaw, const int16_t* const* leaves, int n, int prefetchEnd,
                            int up) {
   constexpr int kSteps = kCount / 8;
   if constexpr (kStep < kSteps) {
-    constexpr int kPass = kRunPassSteps;
-    constexpr int kLen = kStep == 0 ? (kSteps < kPass ? kSteps : kPass + kSteps % kPass) : kPass;
+    constexpr int kPasses = (kSteps + kRunPassSteps - 1) / kRunPassSteps;
+    constexpr int kLong = kSteps / kPasses + 1;  // the first kSteps % kPasses passes
+    constexpr int kLongEnd = kLong * (kSteps % kPasses);
+    constexpr int kLen = kStep < kLongEnd ? kLong : kLong - 1;
     addLeafRunPass<kCount, kAhead, 8 * kStep, kLen, kStep == 0>(shapeRaw, leaves, n, prefetchEnd,
                                                                 up);
     addLeafRunFrom<kCount, kAhead, kStep + kLen>(shapeRaw, leaves, n, prefetchEnd, up);

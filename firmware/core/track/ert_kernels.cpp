@@ -53,17 +53,22 @@ int32_t divRoundSat32(int64_t num, int64_t den, int shift) {
   return clamp32(negative ? -q : q);
 }
 
+namespace {
+
+// Clamped to 2^26 at F20 (64 units), products stay below 2^52 and the sums
+// below 2^61 for up to 255 points.
+constexpr int kDrop = kUnitFractionBits - kCentredBits;
+constexpr int64_t kLimit = int64_t{1} << 26;
+int64_t centred(int64_t v, int64_t c) {
+  return std::clamp(roundShift(v - c, kDrop), -kLimit, kLimit);
+}
+
+}  // namespace
+
 ShapeSums centredSums(std::span<const int32_t> from, std::span<const int32_t> to) {
   const size_t n = std::min(from.size(), to.size()) / 2;
   const int64_t fx = centroid(from.first(2 * n), 0), fy = centroid(from.first(2 * n), 1);
   const int64_t tx = centroid(to.first(2 * n), 0), ty = centroid(to.first(2 * n), 1);
-  constexpr int kDrop = kUnitFractionBits - kCentredBits;
-  // Clamped to 2^26 at F20 (64 units), products stay below 2^52 and the sums
-  // below 2^61 for up to 255 points.
-  constexpr int64_t kLimit = int64_t{1} << 26;
-  auto centred = [&](int64_t v, int64_t c) {
-    return std::clamp(roundShift(v - c, kDrop), -kLimit, kLimit);
-  };
   ShapeSums s;
   for (size_t i = 0; i < n; ++i) {
     const int64_t mx = centred(from[2 * i], fx), my = centred(from[2 * i + 1], fy);
@@ -81,6 +86,33 @@ Similarity similarityBetween(std::span<const int32_t> from, std::span<const int3
   if (s.fromNorm == 0) return {TformQ(1), TformQ(0)};
   return {TformQ::fromRaw(divRoundSat32(s.dot, s.fromNorm, TformQ::kFractionBits)),
           TformQ::fromRaw(divRoundSat32(s.cross, s.fromNorm, TformQ::kFractionBits))};
+}
+
+CentredShape::CentredShape(std::span<const int32_t> shape)
+    : raw(shape.begin(), shape.end()), coords(shape.size() / 2 * 2) {
+  const size_t n = coords.size() / 2;
+  const int64_t cx = centroid(shape.first(2 * n), 0), cy = centroid(shape.first(2 * n), 1);
+  for (size_t i = 0; i < n; ++i) {
+    coords[2 * i] = centred(shape[2 * i], cx);
+    coords[2 * i + 1] = centred(shape[2 * i + 1], cy);
+    norm += coords[2 * i] * coords[2 * i] + coords[2 * i + 1] * coords[2 * i + 1];
+  }
+}
+
+Similarity similarityBetween(const CentredShape& from, std::span<const int32_t> to) {
+  const size_t n = std::min(from.coords.size(), to.size()) / 2;
+  if (n * 2 != from.coords.size()) return similarityBetween(from.raw, to);
+  if (from.norm == 0) return {TformQ(1), TformQ(0)};
+  const int64_t tx = centroid(to.first(2 * n), 0), ty = centroid(to.first(2 * n), 1);
+  int64_t dot = 0, cross = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const int64_t mx = from.coords[2 * i], my = from.coords[2 * i + 1];
+    const int64_t cx = centred(to[2 * i], tx), cy = centred(to[2 * i + 1], ty);
+    dot += mx * cx + my * cy;
+    cross += mx * cy - my * cx;
+  }
+  return {TformQ::fromRaw(divRoundSat32(dot, from.norm, TformQ::kFractionBits)),
+          TformQ::fromRaw(divRoundSat32(cross, from.norm, TformQ::kFractionBits))};
 }
 
 Landmark unitToPixel(UnitPoint u, const PixelBox& box) {

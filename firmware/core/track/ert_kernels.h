@@ -12,6 +12,7 @@
 #include <cstring>
 #include <limits>
 #include <span>
+#include <vector>
 
 #include "fixed/q.h"
 #include "image/grey_view.h"
@@ -57,6 +58,21 @@ ShapeSums centredSums(std::span<const int32_t> fromRaw, std::span<const int32_t>
 // products; Q3.28 out, saturating at |a|, |b| >= 8. A degenerate `from` (all
 // points equal) gives the identity.
 Similarity similarityBetween(std::span<const int32_t> fromRaw, std::span<const int32_t> toRaw);
+
+// The same with `from` centred once, for a shape that is the `from` of
+// many similarities (the predictor's mean shape, every level of every
+// frame): its centred coordinates (as centredSums rounds and clamps them)
+// and |from|^2. The same results as similarityBetween(from, to), with half
+// the per-point work (a `to` of another length than `from` takes
+// similarityBetween itself).
+struct CentredShape {
+  CentredShape() = default;
+  explicit CentredShape(std::span<const int32_t> shapeRaw);
+  std::vector<int32_t> raw;     // the shape, raw UnitQ
+  std::vector<int64_t> coords;  // centred, F20, x then y per point
+  int64_t norm = 0;             // |from|^2, F40
+};
+Similarity similarityBetween(const CentredShape& from, std::span<const int32_t> toRaw);
 
 // round(v * 2^-shift), ties away from zero (fixed::detail::roundShift), for
 // 0 < shift < 63 and |v| < 2^62, without a branch: floor((v + half - [v < 0])

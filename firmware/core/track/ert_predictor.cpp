@@ -41,6 +41,7 @@ ErtPredictor::ErtPredictor(LandmarkModel model)
       buckets_(size_t(kMaxLeafShift + 1) * size_t(model_.treesPerLevel)),
       leafSum_(model_.meanShape.size()) {
   for (size_t i = 0; i < mean_.size(); ++i) mean_[i] = model_.meanShape[i].raw();
+  centredMean_ = CentredShape(mean_);
 }
 
 void ErtPredictor::samplePixels(const GreyView& frame, const PixelBox& box, int level,
@@ -132,7 +133,7 @@ void ErtPredictor::predict(const GreyView& frame, const PixelBox& box, std::span
   for (int level = 0; level < m.levels; ++level) {
     // Feature pixels are placed relative to the current shape: the mean
     // shape's offsets turned and scaled by the similarity mean -> current.
-    samplePixels(frame, box, level, similarityBetween(mean_, shape_));
+    samplePixels(frame, box, level, similarityBetween(centredMean_, shape_));
     // Walk every tree of the level first, then add the leaves: the leaf
     // loads are independent of each other and are prefetched a few trees
     // ahead (the leaves, 32 MB, do not fit the inner caches; the walk is

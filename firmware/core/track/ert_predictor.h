@@ -48,6 +48,7 @@ class ErtPredictor {
 
   LandmarkModel model_;
   std::vector<int32_t> mean_;            // raw UnitQ of model_.meanShape
+  CentredShape centredMean_;             // mean_ centred: every level's similarity is from it
   std::vector<int32_t> shape_;           // raw UnitQ, the shape being regressed
   std::vector<WidePixelPos> unitAt_;     // each feature pixel of a level in the unit box,
   std::vector<const uint8_t*> pixelAt_;  // where it is read,

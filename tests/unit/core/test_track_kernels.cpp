@@ -105,6 +105,10 @@ TEST(TrackKernels, SimilarityMatchesDouble) {
     referenceSimilarity(mq, cq, a, b);
     const Similarity t = similarityBetween(mr, cr);
     worst = std::max({worst, std::fabs(t.a.toDouble() - a), std::fabs(t.b.toDouble() - b)});
+    // The mean centred once (the predictor's way) gives the same integers.
+    const Similarity once = similarityBetween(CentredShape(mr), cr);
+    EXPECT_EQ(once.a.raw(), t.a.raw());
+    EXPECT_EQ(once.b.raw(), t.b.raw());
   }
   // Centred coordinates are rounded to 2^-20: a few 1e-7 in the transform.
   EXPECT_LT(worst, 1e-6);
@@ -118,6 +122,15 @@ TEST(TrackKernels, SimilarityMatchesDouble) {
   const std::vector<int32_t> turned = rawShape({-0.2, 0.1, -0.3, 0.7, -0.9, 0.4});
   EXPECT_EQ(similarityBetween(same, turned).a.raw(), 0);
   EXPECT_EQ(similarityBetween(same, turned).b.raw(), 1 << 28);
+  // Centred once: the same, degenerate and shorter shapes included.
+  const std::vector<int32_t> shorter(same.begin(), same.begin() + 4);
+  for (const auto& [from, to] : {std::pair{same, turned}, std::pair{point, same},
+                                 std::pair{same, shorter}, std::pair{shorter, same}}) {
+    EXPECT_EQ(similarityBetween(CentredShape(from), to).a.raw(),
+              similarityBetween(from, to).a.raw());
+    EXPECT_EQ(similarityBetween(CentredShape(from), to).b.raw(),
+              similarityBetween(from, to).b.raw());
+  }
 }
 
 TEST(TrackKernels, RoundShiftSmallRoundsAsRoundShift) {

@@ -1,6 +1,7 @@
 #include "fit/normal_equations.h"
 
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <limits>
 
@@ -40,12 +41,7 @@ int64_t scale2(int64_t v, int shift) {
 }
 
 int bitLength(uint64_t v) {
-  int n = 0;
-  while (v) {
-    ++n;
-    v >>= 1;
-  }
-  return n;
+  return int(std::bit_width(v));  // one instruction, not a loop over the bits
 }
 
 // a * b for two kWorkBits values, rounded, saturating.

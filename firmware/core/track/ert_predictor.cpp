@@ -92,12 +92,16 @@ void ErtPredictor::chooseLeaves(int level, int trees) {
     leafIndex_[j] = treeLeaf(m.treeSplits(firstTree + j), m.depth, pixels_.data());
   }
   // Each chosen leaf into its shift's bucket (most are 24, the finest:
-  // docs/landmark-model.md).
-  bucketCount_.fill(0);
+  // docs/landmark-model.md), through a write cursor per bucket.
+  std::array<const int16_t**, kMaxLeafShift + 1> cursor;
+  for (int s = 0; s <= kMaxLeafShift; ++s)
+    cursor[size_t(s)] = &buckets_[size_t(s) * m.treesPerLevel];
   for (j = 0; j < trees; ++j) {
     const int shift = m.leafShift(firstTree + j, leafIndex_[j]);
-    buckets_[size_t(shift) * m.treesPerLevel + size_t(bucketCount_[size_t(shift)]++)] =
-        m.treeLeaf(firstTree + j, leafIndex_[j]);
+    *cursor[size_t(shift)]++ = m.treeLeaf(firstTree + j, leafIndex_[j]);
+  }
+  for (int s = 0; s <= kMaxLeafShift; ++s) {
+    bucketCount_[size_t(s)] = int(cursor[size_t(s)] - &buckets_[size_t(s) * m.treesPerLevel]);
   }
 }
 

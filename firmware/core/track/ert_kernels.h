@@ -240,6 +240,14 @@ inline void prefetchBytes(const void* p, int bytes) {
 #endif
 }
 
+// The vector path of addLeafRun: GCC 12+ or Clang (vector extensions and
+// __builtin_shufflevector), little-endian lanes; elsewhere the plain loops.
+#if defined(__GNUC__) && defined(__has_builtin)
+#if __has_builtin(__builtin_shufflevector) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define MIEN_ERT_VECTOR_RUNS 1
+#endif
+#endif
+
 namespace detail {
 
 // The sums of run values [kOffset, kOffset + 8 * kSteps) added into the
@@ -248,7 +256,7 @@ namespace detail {
 template <int kCount, int kAhead, int kOffset, int kSteps, bool kPrefetch>
 inline void addLeafRunPass(int32_t* shapeRaw, const int16_t* const* leaves, int n, int prefetchEnd,
                            int up) {
-#if defined(__GNUC__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#if defined(MIEN_ERT_VECTOR_RUNS)
   // GCC's and Clang's vector extensions (no header): one SSE2 or NEON
   // register of eight lanes; memcpy is an unaligned load or store.
   using I16x8 = int16_t __attribute__((vector_size(16)));

@@ -10,8 +10,8 @@ namespace {
 // Leaves are prefetched this many trees ahead of the one being added: more
 // is no faster, fewer leaves the loads waiting (measured on the bench).
 constexpr int kPrefetchTrees = 4;
-// The same in the runs of addLeafRun, whose first pass reads only the first
-// 16 bytes of each leaf.
+// The same in the runs of addLeafRun, whose first pass over a run reads
+// only the start of each leaf (40 or 72 of its 136 values).
 constexpr int kPrefetchRun = 8;
 // The tree depth of dlib's 68-point model, walked with the depth known when
 // compiling (treeLeaves<kTrees, kDepth>); other depths take the general walk.

@@ -55,10 +55,12 @@ class ErtPredictor {
   std::vector<uint8_t> pixels_;          // its value
   std::vector<int> leafIndex_;           // the leaf each tree of a level chose
   // Per leaf shift (0..kMaxLeafShift), the chosen leaves of that shift in
-  // the current level: bucketCount_[s] of them from buckets_[s * trees].
+  // the current level: bucketCount_[s] of them from buckets_[s * treesPerLevel].
   std::vector<const int16_t*> buckets_;
   std::array<int, kMaxLeafShift + 1> bucketCount_{};
-  std::vector<int32_t> leafSum_;  // a bucket's sum (leaf lengths other than 136); zero between
+  // A bucket's int32 sum, for leaf lengths other than 136; zero between
+  // buckets (addLeafSum clears it).
+  std::vector<int32_t> leafSum_;
 };
 
 }  // namespace mien::track

@@ -135,6 +135,12 @@ bool addLandmarkEnergy(const FitModel& model, const Landmarks68& landmarks,
     const int64_t cv = std::clamp<int64_t>(ev.raw(), -(1 << 28), 1 << 28);
     squared += (cu * cu + cv * cv) >> 16;
     for (int k = 0; k < set.count; ++k) {
+      // A parameter that does not move the point (most AUs): 0, as the
+      // products would give.
+      if ((pj.du[k].raw() | pj.dv[k].raw()) == 0) {
+        ju[k] = jv[k] = Q15_16{};
+        continue;
+      }
       ju[k] = fixed::mul<Q15_16>(pj.du[k], s);
       jv[k] = fixed::mul<Q15_16>(pj.dv[k], s);
     }

@@ -265,6 +265,8 @@ inline void addLeafRunPass(int32_t* shapeRaw, const int16_t* const* leaves, int 
   using U32x4 = uint32_t __attribute__((vector_size(16)));
   I16x8 hi[kSteps] = {};
   U16x8 lo[kSteps] = {};
+  // Two leaves an iteration: half the loop's own instructions per leaf.
+#pragma GCC unroll 2
   for (int j = 0; j < n; ++j) {
     if (kPrefetch && j + kAhead < prefetchEnd) prefetchBytes(leaves[j + kAhead], kCount * 2);
     const int16_t* leaf = leaves[j] + kOffset;

@@ -63,6 +63,14 @@ int64_t centred(int64_t v, int64_t c) {
   return std::clamp(roundShift(v - c, kDrop), -kLimit, kLimit);
 }
 
+// The similarity from the centred shapes' sums (a degenerate `from`: the
+// identity).
+Similarity similarityFromSums(int64_t dot, int64_t cross, int64_t fromNorm) {
+  if (fromNorm == 0) return {TformQ(1), TformQ(0)};
+  return {TformQ::fromRaw(divRoundSat32(dot, fromNorm, TformQ::kFractionBits)),
+          TformQ::fromRaw(divRoundSat32(cross, fromNorm, TformQ::kFractionBits))};
+}
+
 }  // namespace
 
 ShapeSums centredSums(std::span<const int32_t> from, std::span<const int32_t> to) {
@@ -83,9 +91,7 @@ ShapeSums centredSums(std::span<const int32_t> from, std::span<const int32_t> to
 
 Similarity similarityBetween(std::span<const int32_t> from, std::span<const int32_t> to) {
   const ShapeSums s = centredSums(from, to);
-  if (s.fromNorm == 0) return {TformQ(1), TformQ(0)};
-  return {TformQ::fromRaw(divRoundSat32(s.dot, s.fromNorm, TformQ::kFractionBits)),
-          TformQ::fromRaw(divRoundSat32(s.cross, s.fromNorm, TformQ::kFractionBits))};
+  return similarityFromSums(s.dot, s.cross, s.fromNorm);
 }
 
 CentredShape::CentredShape(std::span<const int32_t> shape)
@@ -111,8 +117,7 @@ Similarity similarityBetween(const CentredShape& from, std::span<const int32_t> 
     dot += mx * cx + my * cy;
     cross += mx * cy - my * cx;
   }
-  return {TformQ::fromRaw(divRoundSat32(dot, from.norm, TformQ::kFractionBits)),
-          TformQ::fromRaw(divRoundSat32(cross, from.norm, TformQ::kFractionBits))};
+  return similarityFromSums(dot, cross, from.norm);
 }
 
 Landmark unitToPixel(UnitPoint u, const PixelBox& box) {

@@ -230,6 +230,8 @@ inline void accumulateLeaf(int32_t* sum, const int16_t* leaf, int count) {
 // prefetchEnd (entries past n may be the next block's of the same run).
 inline constexpr int kMaxRunLeaves = 255;
 
+// Prefetches `bytes` from p, a cache line at a time. A hint only: without
+// the builtin the loads simply are not prefetched.
 inline void prefetchBytes(const void* p, int bytes) {
 #if defined(__GNUC__)
   const char* c = static_cast<const char*>(p);

@@ -17,17 +17,6 @@ constexpr int kPrefetchRun = 8;
 // compiling (treeLeaves<kTrees, kDepth>); other depths take the general walk.
 constexpr int kModelDepth = 4;
 
-// A hint only: without the builtin the loads simply are not prefetched.
-inline void prefetch(const int16_t* p, int count) {
-#if defined(__GNUC__)
-  const char* c = reinterpret_cast<const char*>(p);
-  for (int offset = 0; offset < count * 2; offset += 64) __builtin_prefetch(c + offset);
-#else
-  (void)p;
-  (void)count;
-#endif
-}
-
 }  // namespace
 
 ErtPredictor::ErtPredictor(LandmarkModel model)
@@ -122,7 +111,7 @@ void ErtPredictor::addLeaves() {
     }
     // Any other leaf length: the run's int32 sum, then one shift.
     for (int j = 0; j < n; ++j) {
-      if (j + kPrefetchTrees < n) prefetch(run[j + kPrefetchTrees], values);
+      if (j + kPrefetchTrees < n) prefetchBytes(run[j + kPrefetchTrees], values * 2);
       accumulateLeaf(leafSum_.data(), run[j], values);
     }
     addLeafSum(shape_.data(), leafSum_.data(), values, shift);
